@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(beeline VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Coaxial fisheye stereo guidance for small aircraft: header-only C++17")
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# The header-only core: C++17, the standard library and Eigen only.
+add_library(beeline INTERFACE)
+add_library(beeline::beeline ALIAS beeline)
+target_include_directories(beeline INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(beeline INTERFACE cxx_std_17)
+find_package(Eigen3 3.3 CONFIG QUIET NO_MODULE)
+if(Eigen3_FOUND)
+  target_link_libraries(beeline INTERFACE Eigen3::Eigen)
+endif()
+
+option(BEELINE_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(BEELINE_BUILD_EXAMPLES "Build the beeline CLI and the examples" ${PROJECT_IS_TOP_LEVEL})
+option(BEELINE_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" OFF)
+
+# Warnings every project target is held to.
+set(BEELINE_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror)
+
+# The real datasets (Middlebury, KITTI, calibration files) are not ours to
+# redistribute: tests that read them are registered only when they are found.
+set(_default_data "")
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")
+  get_filename_component(_default_data "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+endif()
+set(BEELINE_DATA_DIR "${_default_data}" CACHE PATH "Folder holding stereo/ and calib/ (real datasets); empty to skip those tests")
+
+if(BEELINE_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(BEELINE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BEELINE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# Install: headers, the INTERFACE target and a package config, so that
+# find_package(beeline CONFIG REQUIRED) works from the prefix.
+install(DIRECTORY include/beeline DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS beeline EXPORT beelineTargets)
+install(EXPORT beelineTargets NAMESPACE beeline:: DESTINATION ${CMAKE_INSTALL_DATADIR}/beeline/cmake)
+configure_package_config_file(cmake/beelineConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/beelineConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/beeline/cmake)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/beelineConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/beelineConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/beelineConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/beeline/cmake)
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/beeline)

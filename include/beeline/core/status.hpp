@@ -1,0 +1,43 @@
+// Status values: the one error mechanism of the library (no exceptions).
+#pragma once
+
+namespace beeline {
+
+enum class Status : unsigned char {
+  ok = 0,
+  null_buffer,          // a view has no data pointer
+  zero_size,            // width or height is zero or negative
+  size_mismatch,        // two images that must agree in size do not
+  stride_too_small,     // a row stride is smaller than the width
+  too_large,            // a size exceeds a compile-time capacity
+  bad_window,           // window even, below 3 or above the maximum
+  window_too_large,     // the window does not fit in the image
+  bad_disparity_range,  // disparity range empty, above the maximum or at least the image extent
+  bad_parameter,        // another parameter out of its documented range
+  table_mismatch,       // a remap table built for another size
+  table_capacity,       // generated table does not fit the storage given
+  not_configured,       // an object used before a successful configure()
+  no_solution           // a numeric solve did not converge or is degenerate
+};
+
+constexpr const char* to_string(Status s) noexcept {
+  switch (s) {
+    case Status::ok: return "ok";
+    case Status::null_buffer: return "null buffer";
+    case Status::zero_size: return "zero or negative size";
+    case Status::size_mismatch: return "image sizes do not match";
+    case Status::stride_too_small: return "row stride smaller than width";
+    case Status::too_large: return "size exceeds compile-time capacity";
+    case Status::bad_window: return "window must be odd, from 3 to the maximum";
+    case Status::window_too_large: return "window larger than the image";
+    case Status::bad_disparity_range: return "disparity range empty, too large or not smaller than the image extent";
+    case Status::bad_parameter: return "parameter out of range";
+    case Status::table_mismatch: return "remap table built for another size";
+    case Status::table_capacity: return "remap table storage too small";
+    case Status::not_configured: return "not configured";
+    case Status::no_solution: return "no solution";
+  }
+  return "unknown status";
+}
+
+}  // namespace beeline

@@ -1,0 +1,311 @@
+// 1-D SAD block matching along the rows (the coaxial axis), equiangular
+// sub-pixel fit and bidirectional check, streaming over rows.
+//
+// Scalar integer code: this is the specification every SIMD backend matches
+// bit for bit.
+//
+// Convention (geometry.md): the front pixel at (column c, row k) matches the
+// rear pixel at (c, k + d), d >= 0. The cost of disparity d at front row k is
+//   C(k, c, d) = sum over the window of |F(k + i, c + j) - R(k + i + d, c + j)|.
+// The reverse (rear-referenced) cost is read from the same costs along the
+// other diagonal, C_rear(k', c, d) = C(k' - d, c, d), so the bidirectional
+// check needs no second cost volume: a ring of the last D cost rows.
+//
+// Matching along image columns (Middlebury's x axis) is the same problem on
+// transposed images; the CLI does that transposition.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "beeline/core/fixed_point.hpp"
+#include "beeline/core/image.hpp"
+#include "beeline/core/status.hpp"
+
+namespace beeline {
+
+struct MatchParams {
+  int window = 9;              // odd, 3..15 (square window)
+  int num_disparities = 16;    // d in [0, num_disparities)
+  bool lr_check = true;        // bidirectional check
+  int lr_tolerance_q4 = 16;    // largest |forward - reverse| kept, in 1/16 px
+  int uniqueness_percent = 0;  // reject if another d (not a neighbour) costs <= (1 + p/100) C0; 0: off
+  int texture_threshold = 0;   // reject if the window's sum of |F - 128| is below this; 0: off
+};
+
+constexpr int sad_max_window = 15;
+
+namespace sad_detail {
+
+constexpr std::uint16_t cost_none = 0xFFFF;  // no match possible; real costs are <= 225 * 255 = 57375
+static_assert(sad_max_window * sad_max_window * 255 < cost_none, "window sums must fit 16 bits");
+
+inline int absdiff(int a, int b) noexcept { return a > b ? a - b : b - a; }
+
+// Equiangular (V-shaped) fit of Shimizu and Okutomi, geometry.md:
+//   delta = (C- - C+) / (2 (max(C-, C+) - C0)), in [-1/2, 1/2],
+// rounded to 1/16 px, half away from zero. The quotient is an exact integer
+// division here; because 32a + den2 < 2^23 and 2 den2 < 2^18, a float
+// division gives the same floor, which is what the SIMD backends use.
+inline int subpixel_q4(int c_minus, int c0, int c_plus) noexcept {
+  const int hi = c_minus > c_plus ? c_minus : c_plus;
+  const int den2 = 2 * (hi - c0);
+  if (den2 <= 0) return 0;
+  const int a = absdiff(c_minus, c_plus);
+  const int q = (32 * a + den2) / (2 * den2);
+  return c_minus > c_plus ? q : -q;
+}
+
+}  // namespace sad_detail
+
+// MaxWidth and MaxDisparities fix the working memory (static arrays, no heap):
+// the column sums (D x W), the ring of D cost rows (D x D x W) kept for the
+// reverse check, the reverse disparities (D x W) and the texture sums (2 W),
+// all 16-bit: working_bytes = 2 W ((D + 1)^2 + 1). Reference configuration
+// (W = 200, D = 16): 116,000 bytes. Place the object in static memory.
+// Layouts are d-major (one contiguous row of columns per disparity), so that
+// every step vectorises across columns.
+template <int MaxWidth, int MaxDisparities>
+class SadMatcher {
+  static_assert(MaxWidth >= 3, "MaxWidth must hold a window");
+  static_assert(MaxDisparities >= 1 && MaxDisparities <= 64, "disparity ranges up to 64");
+
+ public:
+  static constexpr int max_width = MaxWidth;
+  static constexpr int max_disparities = MaxDisparities;
+  static constexpr std::size_t working_bytes =
+      2 * static_cast<std::size_t>(MaxWidth) * ((MaxDisparities + 1) * (MaxDisparities + 1) + 1);
+
+  // Checks the parameters for images of width x height; match() then
+  // accepts only images of that size.
+  Status configure(const MatchParams& p, int width, int height) noexcept {
+    configured_ = false;
+    if (width <= 0 || height <= 0) return Status::zero_size;
+    if (width > MaxWidth) return Status::too_large;
+    if (p.window < 3 || p.window > sad_max_window || p.window % 2 == 0) return Status::bad_window;
+    if (p.window > width || p.window > height) return Status::window_too_large;
+    if (p.num_disparities < 1 || p.num_disparities > MaxDisparities || p.num_disparities >= height)
+      return Status::bad_disparity_range;
+    if (p.lr_tolerance_q4 < 0 || p.uniqueness_percent < 0 || p.uniqueness_percent > 1000 ||
+        p.texture_threshold < 0 || p.texture_threshold > 65535)
+      return Status::bad_parameter;
+    params_ = p;
+    width_ = width;
+    height_ = height;
+    configured_ = true;
+    return Status::ok;
+  }
+
+  const MatchParams& params() const noexcept { return params_; }
+
+  // Writes the front-referenced disparity (Q4; negative = invalid, with the
+  // reason) for every pixel of `disparity`.
+  Status match(ImageView<const std::uint8_t> front, ImageView<const std::uint8_t> rear,
+               ImageView<disparity_q4> disparity) noexcept {
+    Status s = check_view(front);
+    if (s == Status::ok) s = check_view(rear);
+    if (s == Status::ok) s = check_view(disparity);
+    if (s != Status::ok) return s;
+    if (!configured_) return Status::not_configured;
+    if (!front.same_size(rear) || !front.same_size(disparity)) return Status::size_mismatch;
+    if (!front.same_size(width_, height_)) return Status::size_mismatch;
+
+    const int h = height_;
+    const int n = params_.num_disparities;
+    const int r = params_.window / 2;
+    for (int k = 0; k < h; ++k) {
+      if (k < r || k > h - 1 - r) fill_row(disparity.row(k), disparity_border);
+    }
+    int next_check = r;  // the next front row awaiting its reverse check
+    for (int k = r; k <= h - 1 - r; ++k) {
+      // Disparities whose rear window stays inside the image: k + r + d <= h - 1.
+      const int nd = (h - r - k) < n ? (h - r - k) : n;
+      update_column_sums(front, rear, k, nd);
+      std::uint16_t* cost = cost_row(k);
+      aggregate_row(cost, nd);
+      decide_front_row(cost, nd, disparity.row(k));
+      if (params_.lr_check) {
+        decide_rear_row(k);
+        // Front row kk needs rear rows up to kk + n - 1, all decided by now.
+        for (; next_check <= k - (n - 1); ++next_check) check_row(disparity.row(next_check), next_check);
+      }
+    }
+    if (params_.lr_check) {
+      for (; next_check <= h - 1 - r; ++next_check) check_row(disparity.row(next_check), next_check);
+    }
+    return Status::ok;
+  }
+
+ private:
+  std::size_t w() const noexcept { return static_cast<std::size_t>(width_); }
+  std::uint16_t* plane(std::uint16_t* base, int d) const noexcept { return base + static_cast<std::size_t>(d) * w(); }
+  std::uint16_t* cost_row(int k) noexcept {
+    const auto n = static_cast<std::size_t>(params_.num_disparities);
+    return cost_ring_ + static_cast<std::size_t>(k % params_.num_disparities) * n * w();
+  }
+  std::int16_t* rear_row(int k) noexcept {
+    return rear_ring_ + static_cast<std::size_t>(k % params_.num_disparities) * w();
+  }
+  void fill_row(disparity_q4* out, disparity_q4 v) const noexcept {
+    for (int c = 0; c < width_; ++c) out[c] = v;
+  }
+
+  // Column sums over the window rows, V(d, c) = sum_i |F(k+i, c) - R(k+i+d, c)|,
+  // computed at the first row and then slid down one row at a time. The valid
+  // range nd only shrinks as k grows, so every d < nd was valid at k - 1.
+  void update_column_sums(const ImageView<const std::uint8_t>& f, const ImageView<const std::uint8_t>& b, int k,
+                          int nd) noexcept {
+    const int wi = width_;
+    const int r = params_.window / 2;
+    const bool texture = params_.texture_threshold > 0;
+    if (k == r) {
+      for (int d = 0; d < nd; ++d) {
+        std::uint16_t* v = plane(vsum_, d);
+        for (int c = 0; c < wi; ++c) v[c] = 0;
+        for (int i = 0; i < 2 * r + 1; ++i) {
+          const std::uint8_t* fr = f.row(i);
+          const std::uint8_t* br = b.row(i + d);
+          for (int c = 0; c < wi; ++c) v[c] = static_cast<std::uint16_t>(v[c] + sad_detail::absdiff(fr[c], br[c]));
+        }
+      }
+      if (texture) {
+        for (int c = 0; c < wi; ++c) tex_col_[c] = 0;
+        for (int i = 0; i < 2 * r + 1; ++i) {
+          const std::uint8_t* fr = f.row(i);
+          for (int c = 0; c < wi; ++c) tex_col_[c] = static_cast<std::uint16_t>(tex_col_[c] + sad_detail::absdiff(fr[c], 128));
+        }
+      }
+      return;
+    }
+    const std::uint8_t* f_in = f.row(k + r);
+    const std::uint8_t* f_out = f.row(k - r - 1);
+    for (int d = 0; d < nd; ++d) {
+      std::uint16_t* v = plane(vsum_, d);
+      const std::uint8_t* b_in = b.row(k + r + d);
+      const std::uint8_t* b_out = b.row(k - r - 1 + d);
+      for (int c = 0; c < wi; ++c)
+        v[c] = static_cast<std::uint16_t>(v[c] + sad_detail::absdiff(f_in[c], b_in[c]) -
+                                          sad_detail::absdiff(f_out[c], b_out[c]));
+    }
+    if (texture) {
+      for (int c = 0; c < wi; ++c)
+        tex_col_[c] = static_cast<std::uint16_t>(tex_col_[c] + sad_detail::absdiff(f_in[c], 128) -
+                                                 sad_detail::absdiff(f_out[c], 128));
+    }
+  }
+
+  // Horizontal box sums of the column sums: the window cost of each column.
+  // Border columns and disparities out of range get cost_none.
+  void aggregate_row(std::uint16_t* cost, int nd) noexcept {
+    const int wi = width_;
+    const int n = params_.num_disparities;
+    const int r = params_.window / 2;
+    for (int d = 0; d < n; ++d) {
+      std::uint16_t* out = plane(cost, d);
+      for (int c = 0; c < wi; ++c) out[c] = sad_detail::cost_none;
+      if (d >= nd) continue;
+      box_sum(plane(vsum_, d), out, r);
+    }
+    if (params_.texture_threshold > 0) box_sum(tex_col_, tex_row_, r);
+  }
+
+  void box_sum(const std::uint16_t* in, std::uint16_t* out, int r) const noexcept {
+    int s = 0;
+    for (int c = 0; c < 2 * r + 1; ++c) s += in[c];
+    out[r] = static_cast<std::uint16_t>(s);
+    for (int c = r + 1; c <= width_ - 1 - r; ++c) {
+      s += in[c + r] - in[c - r - 1];
+      out[c] = static_cast<std::uint16_t>(s);
+    }
+  }
+
+  // Winner-take-all over d (lowest d on ties), then texture, uniqueness and
+  // the sub-pixel fit.
+  void decide_front_row(std::uint16_t* cost, int nd, disparity_q4* out) const noexcept {
+    const int wi = width_;
+    const int r = params_.window / 2;
+    const int uniq = params_.uniqueness_percent;
+    for (int c = 0; c < wi; ++c) {
+      if (c < r || c > wi - 1 - r) {
+        out[c] = disparity_border;
+        continue;
+      }
+      int best = 0;
+      int c0 = plane(cost, 0)[c];
+      for (int d = 1; d < nd; ++d) {
+        const int v = plane(cost, d)[c];
+        if (v < c0) c0 = v, best = d;
+      }
+      if (params_.texture_threshold > 0 && tex_row_[c] < params_.texture_threshold) {
+        out[c] = disparity_no_texture;
+        continue;
+      }
+      if (uniq > 0) {
+        const long limit = static_cast<long>(c0) * (100 + uniq);
+        bool unique = true;
+        for (int d = 0; d < nd && unique; ++d)
+          unique = (d >= best - 1 && d <= best + 1) || 100L * plane(cost, d)[c] > limit;
+        if (!unique) {
+          out[c] = disparity_not_unique;
+          continue;
+        }
+      }
+      int q = 0;
+      if (best > 0 && best < nd - 1) q = sad_detail::subpixel_q4(plane(cost, best - 1)[c], c0, plane(cost, best + 1)[c]);
+      out[c] = static_cast<disparity_q4>(best * disparity_one + q);
+    }
+  }
+
+  // Reverse disparities of rear row k, from C_rear(k, c, d) = C(k - d, c, d).
+  // Front rows k - d for d <= min(n - 1, k - r) exist and are in the ring;
+  // their costs at those d are all in range (k <= h - 1 - r).
+  void decide_rear_row(int k) noexcept {
+    const int wi = width_;
+    const int n = params_.num_disparities;
+    const int r = params_.window / 2;
+    const int dmax = (k - r) < (n - 1) ? (k - r) : (n - 1);
+    std::int16_t* out = rear_row(k);
+    for (int c = 0; c < wi; ++c) {
+      if (c < r || c > wi - 1 - r) {
+        out[c] = disparity_border;
+        continue;
+      }
+      int best = 0;
+      int c0 = plane(cost_row(k), 0)[c];
+      for (int d = 1; d <= dmax; ++d) {
+        const int v = plane(cost_row(k - d), d)[c];
+        if (v < c0) c0 = v, best = d;
+      }
+      int q = 0;
+      if (best > 0 && best < dmax)
+        q = sad_detail::subpixel_q4(plane(cost_row(k - best + 1), best - 1)[c], c0,
+                                    plane(cost_row(k - best - 1), best + 1)[c]);
+      out[c] = static_cast<std::int16_t>(best * disparity_one + q);
+    }
+  }
+
+  // A front pixel with disparity v is kept when the rear pixel it lands on,
+  // row k + round(v), has a reverse disparity within the tolerance of v.
+  // That row is at most k + nd(k) - 1 <= h - 1 - r, so it was decided.
+  void check_row(disparity_q4* out, int k) noexcept {
+    const int tol = params_.lr_tolerance_q4;
+    for (int c = 0; c < width_; ++c) {
+      const int v = out[c];
+      if (v < 0) continue;
+      const int rv = rear_row(k + ((v + disparity_one / 2) >> disparity_frac_bits))[c];
+      if (rv < 0 || sad_detail::absdiff(v, rv) > tol) out[c] = disparity_lr_mismatch;
+    }
+  }
+
+  MatchParams params_{};
+  int width_ = 0;
+  int height_ = 0;
+  bool configured_ = false;
+  std::uint16_t vsum_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
+  std::uint16_t cost_ring_[static_cast<std::size_t>(MaxWidth) * MaxDisparities * MaxDisparities] = {};
+  std::int16_t rear_ring_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
+  std::uint16_t tex_col_[MaxWidth] = {};
+  std::uint16_t tex_row_[MaxWidth] = {};
+};
+
+}  // namespace beeline
