@@ -1,0 +1,22 @@
+#!/bin/sh
+# Installs what beeline's build, tests and examples need on Debian 12, when it
+# is missing. Safe to run again: it installs nothing when all is there.
+#   sh cmake/bootstrap.sh          the build, the tests and the CLI
+#   sh cmake/bootstrap.sh bench    also Google Benchmark
+set -eu
+packages="cmake make g++ clang libeigen3-dev libgtest-dev libgmock-dev libcli11-dev libstb-dev pkg-config libopencv-dev"
+[ "${1:-}" = bench ] && packages="$packages libbenchmark-dev valgrind"
+missing=""
+for p in $packages; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing="$missing $p"
+done
+[ -z "$missing" ] && exit 0
+echo "bootstrap: installing$missing"
+if [ "$(id -u)" != 0 ]; then
+  echo "bootstrap: not root; run as root, or: sudo apt-get install$missing" >&2
+  exit 1
+fi
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+# shellcheck disable=SC2086
+apt-get install -y -qq --no-install-recommends $missing >/dev/null

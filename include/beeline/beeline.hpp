@@ -1,0 +1,21 @@
+// beeline: coaxial fisheye stereo guidance for small aircraft. Umbrella header.
+//
+// The pipeline, one header per stage (include only what a target needs:
+// firmware that flashes precomputed tables needs remap/table.hpp and
+// remap/remap.hpp, never the camera model):
+//   camera/kannala_brandt.hpp  the generic fisheye model (table generation)
+//   remap/generate.hpp         raw fisheye -> coaxial "equidistant ground" view tables
+//   remap/remap.hpp            the table remap kernel (fixed point)
+//   filter/scharr.hpp          Scharr prefilter
+//   stereo/sad.hpp             1-D SAD matching, sub-pixel fit, bidirectional check
+#pragma once
+
+#include "beeline/core/fixed_point.hpp"
+#include "beeline/core/image.hpp"
+#include "beeline/core/status.hpp"
+
+#include "beeline/camera/kannala_brandt.hpp"
+#include "beeline/filter/scharr.hpp"
+#include "beeline/remap/remap.hpp"
+#include "beeline/remap/table.hpp"
+#include "beeline/stereo/sad.hpp"

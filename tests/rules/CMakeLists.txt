@@ -1,0 +1,47 @@
+# The core's rules, each proven by a test:
+#  - every core header compiles on its own, as C++17 and C++20, with g++ and
+#    clang, under the project's warnings and -fno-exceptions -fno-rtti;
+#  - no heap allocation happens while the kernels run;
+#  - the core's source uses no heap, exceptions, RTTI or iostream;
+#  - an installed package works from find_package().
+set(BEELINE_INCLUDE_DIR ${PROJECT_SOURCE_DIR}/include)
+find_package(Eigen3 3.3 CONFIG QUIET NO_MODULE)
+set(_eigen_inc "")
+if(Eigen3_FOUND)
+  get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+endif()
+
+find_program(BEELINE_GXX NAMES g++-12 g++)
+find_program(BEELINE_CLANGXX NAMES clang++-14 clang++)
+foreach(compiler IN ITEMS GXX CLANGXX)
+  if(NOT BEELINE_${compiler})
+    message(STATUS "beeline rules: no ${compiler} found, its compile tests are not registered")
+    continue()
+  endif()
+  string(TOLOWER ${compiler} cname)
+  foreach(std IN ITEMS 17 20)
+    add_test(NAME rules.headers_compile.${cname}.cxx${std}
+      COMMAND ${CMAKE_COMMAND}
+        -DCOMPILER=${BEELINE_${compiler}} -DSTD=${std}
+        -DINCLUDE_DIR=${BEELINE_INCLUDE_DIR} "-DEXTRA_INCLUDES=${_eigen_inc}"
+        -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/headers_${cname}_${std}
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/compile_headers.cmake)
+  endforeach()
+endforeach()
+
+add_test(NAME rules.no_forbidden_constructs
+  COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${BEELINE_INCLUDE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/forbidden_constructs.cmake)
+
+# The kernels, built without exceptions and RTTI, with every allocation counted.
+add_executable(beeline_noalloc_test no_allocation_test.cpp)
+target_link_libraries(beeline_noalloc_test PRIVATE beeline::beeline)
+target_compile_options(beeline_noalloc_test PRIVATE ${BEELINE_WARNINGS} -fno-exceptions -fno-rtti)
+add_test(NAME rules.no_allocation_in_kernels COMMAND beeline_noalloc_test)
+
+# Install to a scratch prefix, then build and run a consumer against it.
+add_test(NAME rules.installed_package_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/../consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -DCXX=${CMAKE_CXX_COMPILER}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer.cmake)
+set_tests_properties(rules.installed_package_consumer PROPERTIES TIMEOUT 300)

@@ -1,0 +1,102 @@
+// Runs every kernel with the global allocation functions replaced by
+// counting ones, in a build without exceptions and RTTI. Any allocation
+// while the kernels run fails the test. The counter is itself checked first,
+// so that a hook that does not fire cannot pass the test.
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <new>
+
+#include "beeline/beeline.hpp"
+
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+extern "C" void __libc_free(void*);
+
+namespace {
+volatile bool armed = false;
+volatile unsigned long allocations = 0;
+void note() {
+  if (armed) allocations = allocations + 1;
+}
+}  // namespace
+
+extern "C" void* malloc(std::size_t n) {
+  note();
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t a, std::size_t b) {
+  note();
+  return __libc_calloc(a, b);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  note();
+  return __libc_realloc(p, n);
+}
+extern "C" void free(void* p) { __libc_free(p); }
+void* operator new(std::size_t n) {
+  note();
+  void* p = __libc_malloc(n ? n : 1);
+  if (!p) std::abort();
+  return p;
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return operator new(n); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return operator new(n); }
+void operator delete(void* p) noexcept { __libc_free(p); }
+void operator delete[](void* p) noexcept { __libc_free(p); }
+void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
+
+namespace {
+
+constexpr int W = 200, H = 288;
+std::uint8_t front[H][W], rear[H][W], front_g[H][W], rear_g[H][W];
+std::int16_t grad[H][W];
+beeline::disparity_q4 disp[H][W];
+beeline::SadMatcher<W, 16> matcher;
+
+int fail(const char* what) {
+  std::printf("FAIL: %s\n", what);
+  return 1;
+}
+
+}  // namespace
+
+int main() {
+  // The hook must see both malloc and operator new, or this test proves nothing.
+  armed = true;
+  void* volatile probe = std::malloc(16);
+  int* volatile probe2 = new int(3);
+  armed = false;
+  std::free(probe);
+  delete probe2;
+  if (allocations != 2) return fail("the allocation counter does not see malloc and new");
+  allocations = 0;
+
+  unsigned s = 1;
+  for (int k = 0; k < H; ++k)
+    for (int c = 0; c < W; ++c) front[k][c] = static_cast<std::uint8_t>((s = s * 1664525u + 1013904223u) >> 24);
+  for (int k = 0; k < H; ++k)
+    for (int c = 0; c < W; ++c) rear[k][c] = front[k >= 4 ? k - 4 : 0][c];
+
+  armed = true;
+  const beeline::ImageView<const std::uint8_t> f(&front[0][0], W, H), b(&rear[0][0], W, H);
+  if (beeline::scharr(f, {&grad[0][0], W, H}) != beeline::Status::ok) return fail("scharr");
+  if (beeline::scharr_u8(f, {&front_g[0][0], W, H}) != beeline::Status::ok) return fail("scharr_u8");
+  if (beeline::scharr_u8(b, {&rear_g[0][0], W, H}) != beeline::Status::ok) return fail("scharr_u8");
+  beeline::MatchParams p;
+  p.uniqueness_percent = 10;
+  p.texture_threshold = 100;
+  if (matcher.configure(p, W, H) != beeline::Status::ok) return fail("configure");
+  if (matcher.match({&front_g[0][0], W, H}, {&rear_g[0][0], W, H}, {&disp[0][0], W, H}) != beeline::Status::ok)
+    return fail("match");
+  // Failing calls must not allocate either (no error strings built on the heap).
+  if (matcher.match({nullptr, W, H}, b, {&disp[0][0], W, H}) == beeline::Status::ok) return fail("null accepted");
+  const char* msg = beeline::to_string(beeline::Status::bad_window);
+  armed = false;
+
+  std::printf("kernels ran with %lu allocations (%s)\n", allocations, msg);
+  return allocations == 0 ? 0 : 1;
+}
