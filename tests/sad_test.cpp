@@ -5,11 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <cstdint>
 #include <memory>
 #include <random>
 #include <vector>
 
+#include "beeline/filter/scharr.hpp"
+#include "beeline/sim/texture.hpp"
 #include "beeline/stereo/sad.hpp"
 
 namespace {
@@ -63,6 +67,7 @@ std::vector<int> reference_match(const Gray& f, const Gray& b, const MatchParams
       for (int d = 1; d < nd; ++d)
         if (cost[static_cast<std::size_t>(d)] < cost[static_cast<std::size_t>(best)]) best = d;
       const int c0 = cost[static_cast<std::size_t>(best)];
+      if (nd < n && best == nd - 1) continue;  // minimum at the cut of a truncated search: border
       if (p.texture_threshold > 0) {
         int t = 0;
         for (int i = -r; i <= r; ++i)
@@ -99,6 +104,7 @@ std::vector<int> reference_match(const Gray& f, const Gray& b, const MatchParams
       int best = 0;
       for (int d = 1; d < nd; ++d)
         if (cost[static_cast<std::size_t>(d)] < cost[static_cast<std::size_t>(best)]) best = d;
+      if (nd < n && best == nd - 1) continue;  // out of reach: stays invalid
       int q = 0;
       if (best > 0 && best < nd - 1)
         q = round_q4(cost[static_cast<std::size_t>(best - 1)], cost[static_cast<std::size_t>(best)],
@@ -188,7 +194,8 @@ TEST(SadMatcher, RecoversIntegerShift) {
   p.num_disparities = 12;
   const auto d = run_matcher(f, b, p);
   int valid = 0;
-  for (int k = 3 + 5; k < 80 - 3 - 5; ++k)
+  // Rows whose search reaches past d = 5 (a minimum at the last reachable d is dropped).
+  for (int k = 3 + 5; k < 80 - 3 - 6; ++k)
     for (int c = 3; c < 61; ++c) {
       const int v = d[static_cast<std::size_t>(k * 64 + c)];
       // The integer disparity is exact; the V fit may move it by a sixteenth or two
@@ -234,6 +241,44 @@ TEST(SadMatcher, BidirectionalCheckDropsOcclusions) {
   EXPECT_GT(wrong_one, 300);
   EXPECT_LT(wrong_two, wrong_one / 5);
   EXPECT_GT(right_two, 6000);
+}
+
+// A band-limited texture and a copy moved by a known sub-pixel amount along
+// the rows, through the pipeline's Scharr prefilter: the RMS error of the
+// kept disparities must be under 0.1 px at every shift.
+TEST(SadMatcher, RecoversSubpixelShiftOfTexture) {
+  const int w = 200, h = 288;
+  MatchParams p;  // the reference configuration: 9 x 9, D = 16, bidirectional check
+  auto m = std::make_unique<beeline::SadMatcher<w, 16>>();
+  ASSERT_EQ(m->configure(p, w, h), Status::ok);
+  // Disparities under 1 px are not fitted: d = 0 has no lower neighbour.
+  for (double shift : {1.5, 2.25, 3.7, 4.5, 6.55, 7.5, 9.1, 12.45}) {
+    const auto f = beeline::sim::render_texture(42, w, h, 0.0, 0.0);
+    const auto b = beeline::sim::render_texture(42, w, h, 0.0, shift);
+    std::vector<std::uint8_t> fg(f.size()), bg(b.size());
+    ASSERT_EQ(beeline::scharr_u8({f.data(), w, h}, {fg.data(), w, h}, beeline::Axis::y, 4), Status::ok);
+    ASSERT_EQ(beeline::scharr_u8({b.data(), w, h}, {bg.data(), w, h}, beeline::Axis::y, 4), Status::ok);
+    std::vector<disparity_q4> d(f.size());
+    ASSERT_EQ(m->match({fg.data(), w, h}, {bg.data(), w, h}, {d.data(), w, h}), Status::ok);
+    double se = 0.0, bias = 0.0;
+    int n = 0, possible = 0;
+    // Rows whose rear window (and the Scharr border) lies inside the image.
+    for (int k = 5; k + static_cast<int>(shift) + 6 < h; ++k)
+      for (int c = 5; c < w - 5; ++c) {
+        ++possible;
+        const int v = d[static_cast<std::size_t>(k * w + c)];
+        if (v < 0) continue;
+        const double e = beeline::disparity_to_px(static_cast<disparity_q4>(v)) - shift;
+        se += e * e;
+        bias += e;
+        ++n;
+      }
+    const double rms = std::sqrt(se / n);
+    RecordProperty("rms_px_at_" + std::to_string(static_cast<int>(shift * 100)), std::to_string(rms));
+    std::printf("shift %.2f px: rms %.4f px, bias %+.4f px, density %.1f %%\n", shift, rms, bias / n, 100.0 * n / possible);
+    EXPECT_LT(rms, 0.1) << "shift " << shift;
+    EXPECT_GT(n, possible * 9 / 10) << "shift " << shift;
+  }
 }
 
 TEST(SadMatcher, SubpixelFitIsEquiangular) {

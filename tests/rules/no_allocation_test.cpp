@@ -8,6 +8,7 @@
 #include <new>
 
 #include "beeline/beeline.hpp"
+#include "beeline/remap/generate.hpp"
 
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);
@@ -51,7 +52,9 @@ void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
 
 namespace {
 
-constexpr int W = 200, H = 288;
+constexpr int W = 200, H = 288, RW = 1280, RH = 960;
+std::uint8_t raw[RH][RW];
+beeline::RemapTableStorage<W, H, 400000> table;
 std::uint8_t front[H][W], rear[H][W], front_g[H][W], rear_g[H][W];
 std::int16_t grad[H][W];
 beeline::disparity_q4 disp[H][W];
@@ -81,7 +84,21 @@ int main() {
   for (int k = 0; k < H; ++k)
     for (int c = 0; c < W; ++c) rear[k][c] = front[k >= 4 ? k - 4 : 0][c];
 
+  for (int y = 0; y < RH; ++y)
+    for (int x = 0; x < RW; ++x) raw[y][x] = static_cast<std::uint8_t>((x * 7 + y * 13) ^ (x * y));
+
   armed = true;
+  // Table generation (start-up) and the remap kernel.
+  beeline::RemapCamera cam;
+  cam.model = beeline::KannalaBrandt<double>::from_opencv_fisheye(300, 300, 639.5, 479.5, -0.01, 0.045, -0.043, 0.008);
+  cam.raw_width = RW;
+  cam.raw_height = RH;
+  cam.R_body_cam = beeline::mounting_upright();
+  if (beeline::generate_remap_table(cam, beeline::RemapParams{}, table) != beeline::Status::ok) return fail("table");
+  if (beeline::remap(table.view(), {&raw[0][0], RW, RH}, {&front[0][0], W, H}) != beeline::Status::ok)
+    return fail("remap");
+  double u = 0, v = 0, x = 0, y = 0, z = 0;
+  if (!cam.model.project(0.3, 0.2, 1.0, u, v) || !cam.model.unproject(u, v, x, y, z)) return fail("camera");
   const beeline::ImageView<const std::uint8_t> f(&front[0][0], W, H), b(&rear[0][0], W, H);
   if (beeline::scharr(f, {&grad[0][0], W, H}) != beeline::Status::ok) return fail("scharr");
   if (beeline::scharr_u8(f, {&front_g[0][0], W, H}) != beeline::Status::ok) return fail("scharr_u8");

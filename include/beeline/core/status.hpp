@@ -17,7 +17,8 @@ enum class Status : unsigned char {
   table_mismatch,       // a remap table built for another size
   table_capacity,       // generated table does not fit the storage given
   not_configured,       // an object used before a successful configure()
-  no_solution           // a numeric solve did not converge or is degenerate
+  no_solution,          // a numeric solve did not converge or is degenerate
+  table_corrupt         // a remap table inconsistent with itself or reading outside its raw image
 };
 
 constexpr const char* to_string(Status s) noexcept {
@@ -36,6 +37,7 @@ constexpr const char* to_string(Status s) noexcept {
     case Status::table_capacity: return "remap table storage too small";
     case Status::not_configured: return "not configured";
     case Status::no_solution: return "no solution";
+    case Status::table_corrupt: return "remap table inconsistent or out of bounds";
   }
   return "unknown status";
 }

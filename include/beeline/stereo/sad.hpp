@@ -219,10 +219,11 @@ class SadMatcher {
     }
   }
 
-  // Winner-take-all over d (lowest d on ties), then texture, uniqueness and
-  // the sub-pixel fit.
+  // Winner-take-all over d (lowest d on ties), then the search-range cut,
+  // texture, uniqueness and the sub-pixel fit.
   void decide_front_row(std::uint16_t* cost, int nd, disparity_q4* out) const noexcept {
     const int wi = width_;
+    const int n = params_.num_disparities;
     const int r = params_.window / 2;
     const int uniq = params_.uniqueness_percent;
     for (int c = 0; c < wi; ++c) {
@@ -235,6 +236,12 @@ class SadMatcher {
       for (int d = 1; d < nd; ++d) {
         const int v = plane(cost, d)[c];
         if (v < c0) c0 = v, best = d;
+      }
+      // Near the bottom edge the search is cut short (nd < n); a minimum at
+      // the cut is no evidence of a match, only of a disparity out of reach.
+      if (best == nd - 1 && nd < n) {
+        out[c] = disparity_border;
+        continue;
       }
       if (params_.texture_threshold > 0 && tex_row_[c] < params_.texture_threshold) {
         out[c] = disparity_no_texture;
@@ -275,6 +282,11 @@ class SadMatcher {
       for (int d = 1; d <= dmax; ++d) {
         const int v = plane(cost_row(k - d), d)[c];
         if (v < c0) c0 = v, best = d;
+      }
+      // As for the front: a minimum where the search was cut short is out of reach.
+      if (best == dmax && dmax < n - 1) {
+        out[c] = disparity_border;
+        continue;
       }
       int q = 0;
       if (best > 0 && best < dmax)

@@ -1,0 +1,99 @@
+// The remap kernel: raw camera image -> remapped ("mirror") image through a
+// precomputed table. Integer only; this scalar code is the specification.
+//
+// Per tap, with p00 = raw(x, y), p01 = raw(x+1, y), p10 = raw(x, y+1),
+// p11 = raw(x+1, y+1) and Q7 weights fx, fy:
+//   v = p00 (128-fx)(128-fy) + p01 fx (128-fy) + p10 (128-fx) fy + p11 fx fy   (Q14)
+// A pixel with n = 2^L taps writes (sum v + 2^(13+L)) >> (14+L): the mean of
+// its taps rounded to nearest (halves up). The sum fits uint32 (64 taps max).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "beeline/core/fixed_point.hpp"
+#include "beeline/core/image.hpp"
+#include "beeline/core/status.hpp"
+#include "beeline/remap/table.hpp"
+
+namespace beeline {
+
+namespace detail {
+
+inline Status check_remap_args(const RemapTableView& t, const ImageView<const std::uint8_t>& raw,
+                               const ImageView<std::uint8_t>& out) noexcept {
+  if (t.pixel_code == nullptr || t.row_start == nullptr || t.taps == nullptr) return Status::null_buffer;
+  if (Status s = check_view(raw); s != Status::ok) return s;
+  if (Status s = check_view(out); s != Status::ok) return s;
+  if (!raw.same_size(t.raw_width, t.raw_height) || !out.same_size(t.width, t.height)) return Status::table_mismatch;
+  return Status::ok;
+}
+
+}  // namespace detail
+
+// Remaps output rows [row_begin, row_end) of `out` (the full remapped image;
+// other rows are left untouched), so that rows can be produced in strips or
+// by several threads. The table is trusted for what it costs per tap to check
+// beyond the raw image bounds: tap coordinates are bounds-checked (a compare
+// per tap), codes and row spans are checked per pixel and per row, weights are
+// not (a weight above 128 gives wrong grey levels, never a wrong address).
+// Use validate_remap_table() once on a table loaded from outside.
+// Errors: null_buffer, zero_size, stride_too_small (views), table_mismatch
+// (raw or out not the table's sizes), bad_parameter (row range), table_corrupt
+// (rows before the corrupt one are already written).
+inline Status remap_rows(const RemapTableView& t, ImageView<const std::uint8_t> raw, ImageView<std::uint8_t> out,
+                         int row_begin, int row_end) noexcept {
+  if (Status s = detail::check_remap_args(t, raw, out); s != Status::ok) return s;
+  if (row_begin < 0 || row_end < row_begin || row_end > t.height) return Status::bad_parameter;
+
+  // Unsigned compares: a tap at x <= raw_width - 2 reads columns x and x + 1.
+  const auto xmax = static_cast<std::uint32_t>(t.raw_width - 2);
+  const auto ymax = static_cast<std::uint32_t>(t.raw_height - 2);
+  const bool raw_too_small = t.raw_width < 2 || t.raw_height < 2;
+  const std::uint32_t total = t.row_start[t.height];
+  const std::ptrdiff_t stride = raw.stride;
+
+  for (int k = row_begin; k < row_end; ++k) {
+    std::uint32_t p = t.row_start[k];
+    const std::uint32_t end = t.row_start[k + 1];
+    if (end < p || end > total) return Status::table_corrupt;
+    const std::uint8_t* code = t.pixel_code + static_cast<std::ptrdiff_t>(k) * t.width;
+    std::uint8_t* dst = out.row(k);
+    for (int c = 0; c < t.width; ++c) {
+      const std::uint8_t cd = code[c];
+      if (cd == remap_unmapped) {
+        dst[c] = 0;
+        continue;
+      }
+      if (cd > 0x0F || raw_too_small) return Status::table_corrupt;
+      const int log2n = remap_code_log2_c(cd) + remap_code_log2_k(cd);
+      const std::uint32_t n = 1u << log2n;
+      if (n > end - p) return Status::table_corrupt;
+      std::uint32_t sum = 0;
+      for (const RemapTap* tap = t.taps + p; tap != t.taps + p + n; ++tap) {
+        if (tap->x > xmax || tap->y > ymax) return Status::table_corrupt;
+        const std::uint8_t* s0 = raw.data + static_cast<std::ptrdiff_t>(tap->y) * stride + tap->x;
+        const std::uint8_t* s1 = s0 + stride;
+        const std::uint32_t wx1 = tap->fx;
+        const std::uint32_t wx0 = static_cast<std::uint32_t>(remap_one) - wx1;
+        const std::uint32_t wy1 = tap->fy;
+        const std::uint32_t wy0 = static_cast<std::uint32_t>(remap_one) - wy1;
+        // Factored form of the four products above: the same integer.
+        sum += (s0[0] * wx0 + s0[1] * wx1) * wy0 + (s1[0] * wx0 + s1[1] * wx1) * wy1;
+      }
+      p += n;
+      const int shift = 2 * remap_frac_bits + log2n;
+      dst[c] = static_cast<std::uint8_t>((sum + (1u << (shift - 1))) >> shift);
+    }
+    if (p != end) return Status::table_corrupt;
+  }
+  return Status::ok;
+}
+
+// Remaps the whole image.
+inline Status remap(const RemapTableView& t, ImageView<const std::uint8_t> raw, ImageView<std::uint8_t> out) noexcept {
+  if (Status s = detail::check_remap_args(t, raw, out); s != Status::ok) return s;
+  return remap_rows(t, raw, out, 0, t.height);
+}
+
+}  // namespace beeline
