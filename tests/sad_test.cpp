@@ -256,8 +256,8 @@ TEST(SadMatcher, RecoversSubpixelShiftOfTexture) {
     const auto f = beeline::sim::render_texture(42, w, h, 0.0, 0.0);
     const auto b = beeline::sim::render_texture(42, w, h, 0.0, shift);
     std::vector<std::uint8_t> fg(f.size()), bg(b.size());
-    ASSERT_EQ(beeline::scharr_u8({f.data(), w, h}, {fg.data(), w, h}, beeline::Axis::y, 4), Status::ok);
-    ASSERT_EQ(beeline::scharr_u8({b.data(), w, h}, {bg.data(), w, h}, beeline::Axis::y, 4), Status::ok);
+    ASSERT_EQ(beeline::scharr_u8({f.data(), w, h}, {fg.data(), w, h}, beeline::Axis::y), Status::ok);  // the default prefilter
+    ASSERT_EQ(beeline::scharr_u8({b.data(), w, h}, {bg.data(), w, h}, beeline::Axis::y), Status::ok);  // the default prefilter
     std::vector<disparity_q4> d(f.size());
     ASSERT_EQ(m->match({fg.data(), w, h}, {bg.data(), w, h}, {d.data(), w, h}), Status::ok);
     double se = 0.0, bias = 0.0;
@@ -381,7 +381,7 @@ TEST(SadMatcher, HonoursStrides) {
 
 TEST(SadMatcher, WorkingMemoryIsAsStated) {
   using Reference = beeline::SadMatcher<200, 16>;
-  EXPECT_EQ(Reference::working_bytes, 116000u);
+  EXPECT_EQ(Reference::working_bytes, 116600u);
   // The object is its working memory plus a few words of configuration.
   EXPECT_GE(sizeof(Reference), Reference::working_bytes);
   EXPECT_LE(sizeof(Reference), Reference::working_bytes + 128);

@@ -60,9 +60,10 @@ inline int subpixel_q4(int c_minus, int c0, int c_plus) noexcept {
 
 // MaxWidth and MaxDisparities fix the working memory (static arrays, no heap):
 // the column sums (D x W), the ring of D cost rows (D x D x W) kept for the
-// reverse check, the reverse disparities (D x W) and the texture sums (2 W),
-// all 16-bit: working_bytes = 2 W ((D + 1)^2 + 1). Reference configuration
-// (W = 200, D = 16): 116,000 bytes. Place the object in static memory.
+// reverse check, the reverse disparities (D x W), the texture sums (2 W) and
+// the running minimum (3 W): working_bytes = 2 W ((D + 1)^2 + 1) + 3 W.
+// Reference configuration (W = 200, D = 16): 116,600 bytes. Place the object
+// in static memory.
 // Layouts are d-major (one contiguous row of columns per disparity), so that
 // every step vectorises across columns.
 template <int MaxWidth, int MaxDisparities>
@@ -74,7 +75,8 @@ class SadMatcher {
   static constexpr int max_width = MaxWidth;
   static constexpr int max_disparities = MaxDisparities;
   static constexpr std::size_t working_bytes =
-      2 * static_cast<std::size_t>(MaxWidth) * ((MaxDisparities + 1) * (MaxDisparities + 1) + 1);
+      2 * static_cast<std::size_t>(MaxWidth) * ((MaxDisparities + 1) * (MaxDisparities + 1) + 1) +
+      3 * static_cast<std::size_t>(MaxWidth);
 
   // Checks the parameters for images of width x height; match() then
   // accepts only images of that size.
@@ -153,6 +155,7 @@ class SadMatcher {
   // Column sums over the window rows, V(d, c) = sum_i |F(k+i, c) - R(k+i+d, c)|,
   // computed at the first row and then slid down one row at a time. The valid
   // range nd only shrinks as k grows, so every d < nd was valid at k - 1.
+  // 16-bit lanes throughout: a column sum is at most 15 * 255.
   void update_column_sums(const ImageView<const std::uint8_t>& f, const ImageView<const std::uint8_t>& b, int k,
                           int nd) noexcept {
     const int wi = width_;
@@ -162,18 +165,11 @@ class SadMatcher {
       for (int d = 0; d < nd; ++d) {
         std::uint16_t* v = plane(vsum_, d);
         for (int c = 0; c < wi; ++c) v[c] = 0;
-        for (int i = 0; i < 2 * r + 1; ++i) {
-          const std::uint8_t* fr = f.row(i);
-          const std::uint8_t* br = b.row(i + d);
-          for (int c = 0; c < wi; ++c) v[c] = static_cast<std::uint16_t>(v[c] + sad_detail::absdiff(fr[c], br[c]));
-        }
+        for (int i = 0; i < 2 * r + 1; ++i) accumulate_absdiff(f.row(i), b.row(i + d), v, wi);
       }
       if (texture) {
         for (int c = 0; c < wi; ++c) tex_col_[c] = 0;
-        for (int i = 0; i < 2 * r + 1; ++i) {
-          const std::uint8_t* fr = f.row(i);
-          for (int c = 0; c < wi; ++c) tex_col_[c] = static_cast<std::uint16_t>(tex_col_[c] + sad_detail::absdiff(fr[c], 128));
-        }
+        for (int i = 0; i < 2 * r + 1; ++i) accumulate_absdiff(f.row(i), nullptr, tex_col_, wi);
       }
       return;
     }
@@ -184,59 +180,86 @@ class SadMatcher {
       const std::uint8_t* b_in = b.row(k + r + d);
       const std::uint8_t* b_out = b.row(k - r - 1 + d);
       for (int c = 0; c < wi; ++c)
-        v[c] = static_cast<std::uint16_t>(v[c] + sad_detail::absdiff(f_in[c], b_in[c]) -
-                                          sad_detail::absdiff(f_out[c], b_out[c]));
+        v[c] = static_cast<std::uint16_t>(v[c] + absdiff_u8(f_in[c], b_in[c]) - absdiff_u8(f_out[c], b_out[c]));
     }
     if (texture) {
       for (int c = 0; c < wi; ++c)
-        tex_col_[c] = static_cast<std::uint16_t>(tex_col_[c] + sad_detail::absdiff(f_in[c], 128) -
-                                                 sad_detail::absdiff(f_out[c], 128));
+        tex_col_[c] = static_cast<std::uint16_t>(tex_col_[c] + absdiff_u8(f_in[c], 128) - absdiff_u8(f_out[c], 128));
     }
   }
 
-  // Horizontal box sums of the column sums: the window cost of each column.
-  // Border columns and disparities out of range get cost_none.
+  static std::uint8_t absdiff_u8(std::uint8_t a, std::uint8_t b) noexcept {
+    return static_cast<std::uint8_t>(a > b ? a - b : b - a);
+  }
+  // v += |a - b| (b == nullptr: |a - 128|, the texture measure).
+  static void accumulate_absdiff(const std::uint8_t* a, const std::uint8_t* b, std::uint16_t* v, int wi) noexcept {
+    for (int c = 0; c < wi; ++c)
+      v[c] = static_cast<std::uint16_t>(v[c] + absdiff_u8(a[c], b ? b[c] : static_cast<std::uint8_t>(128)));
+  }
+
+  // Horizontal window sums of the column sums: the window cost of each
+  // column. Border columns and disparities out of range get cost_none.
   void aggregate_row(std::uint16_t* cost, int nd) noexcept {
-    const int wi = width_;
     const int n = params_.num_disparities;
     const int r = params_.window / 2;
     for (int d = 0; d < n; ++d) {
       std::uint16_t* out = plane(cost, d);
-      for (int c = 0; c < wi; ++c) out[c] = sad_detail::cost_none;
-      if (d >= nd) continue;
-      box_sum(plane(vsum_, d), out, r);
+      if (d < nd) {
+        box_sum(plane(vsum_, d), out, r);
+      } else {
+        for (int c = 0; c < width_; ++c) out[c] = sad_detail::cost_none;
+      }
     }
     if (params_.texture_threshold > 0) box_sum(tex_col_, tex_row_, r);
   }
 
+  // out[c] = sum of in[c - r .. c + r], summed directly (not as a running
+  // sum) so that columns are independent and the loop vectorises.
   void box_sum(const std::uint16_t* in, std::uint16_t* out, int r) const noexcept {
-    int s = 0;
-    for (int c = 0; c < 2 * r + 1; ++c) s += in[c];
-    out[r] = static_cast<std::uint16_t>(s);
-    for (int c = r + 1; c <= width_ - 1 - r; ++c) {
-      s += in[c + r] - in[c - r - 1];
-      out[c] = static_cast<std::uint16_t>(s);
+    const int wi = width_;
+    for (int c = 0; c < r; ++c) out[c] = sad_detail::cost_none;
+    for (int c = wi - r; c < wi; ++c) out[c] = sad_detail::cost_none;
+    const int n = wi - 2 * r;
+    std::uint16_t* o = out + r;
+    for (int c = 0; c < n; ++c) o[c] = in[c];
+    for (int j = 1; j <= 2 * r; ++j) {
+      const std::uint16_t* src = in + j;
+      for (int c = 0; c < n; ++c) o[c] = static_cast<std::uint16_t>(o[c] + src[c]);
     }
   }
 
-  // Winner-take-all over d (lowest d on ties), then the search-range cut,
-  // texture, uniqueness and the sub-pixel fit.
-  void decide_front_row(std::uint16_t* cost, int nd, disparity_q4* out) const noexcept {
+  // Running winner-take-all across the planes, columns independent: the
+  // lowest cost and its d (the lowest d on ties) for every column.
+  void argmin_planes(const std::uint16_t* const* planes, int count) noexcept {
+    const int wi = width_;
+    for (int c = 0; c < wi; ++c) best_cost_[c] = planes[0][c], best_d_[c] = 0;
+    for (int d = 1; d < count; ++d) {
+      const std::uint16_t* p = planes[d];
+      for (int c = 0; c < wi; ++c) {
+        const bool lower = p[c] < best_cost_[c];
+        best_cost_[c] = lower ? p[c] : best_cost_[c];
+        best_d_[c] = lower ? static_cast<std::uint8_t>(d) : best_d_[c];
+      }
+    }
+  }
+
+  // Winner-take-all over d, then the search-range cut, texture, uniqueness
+  // and the sub-pixel fit.
+  void decide_front_row(std::uint16_t* cost, int nd, disparity_q4* out) noexcept {
     const int wi = width_;
     const int n = params_.num_disparities;
     const int r = params_.window / 2;
     const int uniq = params_.uniqueness_percent;
+    const std::uint16_t* planes[64];
+    for (int d = 0; d < nd; ++d) planes[d] = plane(cost, d);
+    argmin_planes(planes, nd);
     for (int c = 0; c < wi; ++c) {
       if (c < r || c > wi - 1 - r) {
         out[c] = disparity_border;
         continue;
       }
-      int best = 0;
-      int c0 = plane(cost, 0)[c];
-      for (int d = 1; d < nd; ++d) {
-        const int v = plane(cost, d)[c];
-        if (v < c0) c0 = v, best = d;
-      }
+      const int best = best_d_[c];
+      const int c0 = best_cost_[c];
       // Near the bottom edge the search is cut short (nd < n); a minimum at
       // the cut is no evidence of a match, only of a disparity out of reach.
       if (best == nd - 1 && nd < n) {
@@ -251,47 +274,40 @@ class SadMatcher {
         const long limit = static_cast<long>(c0) * (100 + uniq);
         bool unique = true;
         for (int d = 0; d < nd && unique; ++d)
-          unique = (d >= best - 1 && d <= best + 1) || 100L * plane(cost, d)[c] > limit;
+          unique = (d >= best - 1 && d <= best + 1) || 100L * planes[d][c] > limit;
         if (!unique) {
           out[c] = disparity_not_unique;
           continue;
         }
       }
       int q = 0;
-      if (best > 0 && best < nd - 1) q = sad_detail::subpixel_q4(plane(cost, best - 1)[c], c0, plane(cost, best + 1)[c]);
+      if (best > 0 && best < nd - 1) q = sad_detail::subpixel_q4(planes[best - 1][c], c0, planes[best + 1][c]);
       out[c] = static_cast<disparity_q4>(best * disparity_one + q);
     }
   }
 
-  // Reverse disparities of rear row k, from C_rear(k, c, d) = C(k - d, c, d).
-  // Front rows k - d for d <= min(n - 1, k - r) exist and are in the ring;
-  // their costs at those d are all in range (k <= h - 1 - r).
+  // Reverse disparities of rear row k, from C_rear(k, c, d) = C(k - d, c, d):
+  // plane d of the cost row k - d. Front rows k - d for d <= min(n - 1, k - r)
+  // exist and are in the ring; their costs at those d are all in range
+  // (k <= h - 1 - r).
   void decide_rear_row(int k) noexcept {
     const int wi = width_;
     const int n = params_.num_disparities;
     const int r = params_.window / 2;
     const int dmax = (k - r) < (n - 1) ? (k - r) : (n - 1);
+    const std::uint16_t* planes[64];
+    for (int d = 0; d <= dmax; ++d) planes[d] = plane(cost_row(k - d), d);
+    argmin_planes(planes, dmax + 1);
     std::int16_t* out = rear_row(k);
     for (int c = 0; c < wi; ++c) {
-      if (c < r || c > wi - 1 - r) {
-        out[c] = disparity_border;
-        continue;
-      }
-      int best = 0;
-      int c0 = plane(cost_row(k), 0)[c];
-      for (int d = 1; d <= dmax; ++d) {
-        const int v = plane(cost_row(k - d), d)[c];
-        if (v < c0) c0 = v, best = d;
-      }
-      // As for the front: a minimum where the search was cut short is out of reach.
-      if (best == dmax && dmax < n - 1) {
+      const int best = best_d_[c];
+      if (c < r || c > wi - 1 - r || (best == dmax && dmax < n - 1)) {
+        // As for the front: a minimum where the search was cut short is out of reach.
         out[c] = disparity_border;
         continue;
       }
       int q = 0;
-      if (best > 0 && best < dmax)
-        q = sad_detail::subpixel_q4(plane(cost_row(k - best + 1), best - 1)[c], c0,
-                                    plane(cost_row(k - best - 1), best + 1)[c]);
+      if (best > 0 && best < dmax) q = sad_detail::subpixel_q4(planes[best - 1][c], best_cost_[c], planes[best + 1][c]);
       out[c] = static_cast<std::int16_t>(best * disparity_one + q);
     }
   }
@@ -318,6 +334,8 @@ class SadMatcher {
   std::int16_t rear_ring_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
   std::uint16_t tex_col_[MaxWidth] = {};
   std::uint16_t tex_row_[MaxWidth] = {};
+  std::uint16_t best_cost_[MaxWidth] = {};
+  std::uint8_t best_d_[MaxWidth] = {};
 };
 
 }  // namespace beeline
