@@ -1,0 +1,106 @@
+// 8-bit image files through stb_image and stb_image_write (desktop only).
+//
+// Link stb: pkg-config module `stb` (Debian's libstb-dev ships the
+// implementations in libstb.a, so no translation unit here defines
+// STB_IMAGE_IMPLEMENTATION), and put its include folder on the path
+// (pkg-config's -I/usr/include/stb).
+//
+// Reading: PNG, binary PGM (P5) and PPM (P6), and whatever else stb_image
+// reads (JPEG, BMP, TGA...), always as 8-bit grey. 16-bit PNG and PNM keep
+// their high byte; a PNM maxval below 255 is not rescaled (stb returns the
+// stored values), and a truncated binary PNM reads without error (stb v2.27
+// does not check its length; PNG and JPEG are checked). Colour becomes grey by stb's integer Rec.601 luma,
+//     Y = (77 R + 150 G + 29 B) >> 8     (0.301, 0.586, 0.113),
+// and an alpha channel is dropped (not composited). ASCII PNM (P2/P3) is not
+// read. Writing: PNG grey or RGB, atomically (a failure leaves no file).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <stb_image.h>
+#include <stb_image_write.h>
+
+#include "beeline/core/image.hpp"
+#include "beeline/io/atomic_file.hpp"
+
+namespace beeline::io {
+
+struct GreyImage {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> pixels;  // row-major, stride = width
+  std::string error;                 // empty on success
+  bool ok() const noexcept { return error.empty(); }
+  ImageView<const std::uint8_t> view() const noexcept { return {pixels.data(), width, height}; }
+  ImageView<std::uint8_t> view() noexcept { return {pixels.data(), width, height}; }
+};
+
+inline GreyImage load_grey(const std::string& path) {
+  GreyImage img;
+  int w = 0, h = 0, channels = 0;
+  stbi_uc* data = stbi_load(path.c_str(), &w, &h, &channels, 1);
+  if (!data) {
+    const char* why = stbi_failure_reason();
+    img.error = path + ": cannot read image (" + (why ? why : "unknown reason") + ")";
+    return img;
+  }
+  img.width = w;
+  img.height = h;
+  img.pixels.assign(data, data + static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  stbi_image_free(data);
+  return img;
+}
+
+namespace detail {
+
+inline void append_bytes(void* context, void* data, int size) {
+  auto* out = static_cast<std::vector<std::uint8_t>*>(context);
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  out->insert(out->end(), p, p + size);
+}
+
+// PNG bytes of an image of `channels` interleaved 8-bit channels.
+inline bool encode_png(const std::uint8_t* pixels, int width, int height, int channels, std::ptrdiff_t stride_bytes,
+                       std::vector<std::uint8_t>& out) {
+  out.clear();
+  if (!pixels || width <= 0 || height <= 0 || stride_bytes < static_cast<std::ptrdiff_t>(width) * channels) {
+    return false;
+  }
+  return stbi_write_png_to_func(append_bytes, &out, width, height, channels, pixels, static_cast<int>(stride_bytes)) !=
+         0;
+}
+
+inline bool write_png(const std::string& path, const std::uint8_t* pixels, int width, int height, int channels,
+                      std::ptrdiff_t stride_bytes, std::string* error) {
+  std::vector<std::uint8_t> bytes;
+  if (!encode_png(pixels, width, height, channels, stride_bytes, bytes)) {
+    if (error) *error = path + ": cannot encode PNG";
+    return false;
+  }
+  return write_file_atomic(path, bytes.data(), bytes.size(), error);
+}
+
+}  // namespace detail
+
+// The PNG file's bytes, in memory (to write several outputs only once all are ready).
+inline std::vector<std::uint8_t> encode_png_grey(ImageView<const std::uint8_t> img) {
+  std::vector<std::uint8_t> bytes;
+  detail::encode_png(img.data, img.width, img.height, 1, img.stride, bytes);
+  return bytes;
+}
+
+[[nodiscard]] inline bool write_png_grey(const std::string& path, ImageView<const std::uint8_t> img,
+                                         std::string* error = nullptr) {
+  return detail::write_png(path, img.data, img.width, img.height, 1, img.stride, error);
+}
+
+// rgb: width * height pixels of 3 bytes (R, G, B), rows 3 * width bytes apart.
+[[nodiscard]] inline bool write_png_rgb(const std::string& path, const std::uint8_t* rgb, int width, int height,
+                                        std::string* error = nullptr) {
+  return detail::write_png(path, rgb, width, height, 3, static_cast<std::ptrdiff_t>(width) * 3, error);
+}
+
+}  // namespace beeline::io

@@ -1,0 +1,123 @@
+# End-to-end tests of the beeline CLI: synthetic pairs matched against their
+# truth along both axes, the PFM format checked by an independent reader, and
+# every bad input ending with status 2, one line on stderr and no output file.
+if(NOT TARGET beeline_cli)
+  message(STATUS "beeline tests: CLI not built (BEELINE_BUILD_EXAMPLES=OFF), its tests are not registered")
+  return()
+endif()
+
+add_executable(beeline_pfm_check pfm_check.cpp)
+target_compile_features(beeline_pfm_check PRIVATE cxx_std_17)
+target_compile_options(beeline_pfm_check PRIVATE ${BEELINE_WARNINGS})
+
+set(_w ${CMAKE_CURRENT_BINARY_DIR}/work)
+set(_run ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
+set(_cli $<TARGET_FILE:beeline_cli>)
+file(MAKE_DIRECTORY ${_w})
+
+# cli_run(NAME RC ARGS... [STDERR_LINES n] [STDOUT_LINES n] [NO_FILES f...] [KEEP_FILES f...] [MAX_RMS x]
+#         [SETUP fixture] [REQUIRES fixture...])
+function(cli_run name rc)
+  cmake_parse_arguments(PARSE_ARGV 2 A "" "STDERR_LINES;STDOUT_LINES;MAX_RMS;SETUP" "ARGS;NO_FILES;KEEP_FILES;REQUIRES")
+  list(JOIN A_ARGS "|" _args)
+  list(JOIN A_NO_FILES "|" _no)
+  list(JOIN A_KEEP_FILES "|" _keep)
+  set(_defs -DCMD=${_cli}|${_args} -DEXPECT_RC=${rc} -DNO_FILES=${_no} -DKEEP_FILES=${_keep})
+  foreach(_k STDERR_LINES STDOUT_LINES MAX_RMS)
+    if(DEFINED A_${_k})
+      list(APPEND _defs -D${_k}=${A_${_k}})
+    endif()
+  endforeach()
+  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} ${_defs} -P ${_run})
+  if(A_SETUP)
+    set_tests_properties(cli_${name} PROPERTIES FIXTURES_SETUP ${A_SETUP})
+  endif()
+  if(A_REQUIRES)
+    set_tests_properties(cli_${name} PROPERTIES FIXTURES_REQUIRED "${A_REQUIRES}")
+  endif()
+endfunction()
+
+# ---- the working path, coaxial (axis y): 120 x 160, shift 3.3 px
+cli_run(synth_y 0 ARGS synth-pair ${_w}/y --width 120 --height 160 --shift 3.3 --seed 11
+        STDOUT_LINES 1 SETUP cli_pair_y)
+add_test(NAME cli_truth_format_y COMMAND beeline_pfm_check truth ${_w}/y/truth.pfm 120 160 3.3 y)
+set_tests_properties(cli_truth_format_y PROPERTIES FIXTURES_REQUIRED cli_pair_y)
+cli_run(match_y 0 ARGS match ${_w}/y/front.png ${_w}/y/rear.png -o ${_w}/y/disparity.pfm --png ${_w}/y/disparity.png
+        --truth ${_w}/y/truth.pfm
+        STDOUT_LINES 1 STDERR_LINES 0 MAX_RMS 0.15 REQUIRES cli_pair_y SETUP cli_match_y)
+add_test(NAME cli_disparity_y COMMAND beeline_pfm_check disparity ${_w}/y/disparity.pfm 120 160 3.3 0.1 0.7)
+set_tests_properties(cli_disparity_y PROPERTIES FIXTURES_REQUIRED cli_match_y)
+cli_run(match_y_raw 0 ARGS match ${_w}/y/front.png ${_w}/y/rear.png -o ${_w}/y/raw.pfm --no-prefilter --no-lr-check
+        --truth ${_w}/y/truth.pfm STDOUT_LINES 1 MAX_RMS 0.3 REQUIRES cli_pair_y)
+
+# ---- Middlebury convention (axis x): left x matches right x - d; 160 x 120, shift 5.6 px
+cli_run(synth_x 0 ARGS synth-pair ${_w}/x --width 160 --height 120 --shift 5.6 --seed 12 --axis x
+        STDOUT_LINES 1 SETUP cli_pair_x)
+add_test(NAME cli_truth_format_x COMMAND beeline_pfm_check truth ${_w}/x/truth.pfm 160 120 5.6 x)
+set_tests_properties(cli_truth_format_x PROPERTIES FIXTURES_REQUIRED cli_pair_x)
+cli_run(match_x 0 ARGS match ${_w}/x/left.png ${_w}/x/right.png --axis x -o ${_w}/x/disparity.pfm
+        --truth ${_w}/x/truth.pfm --disparities 12 --window 7
+        STDOUT_LINES 1 STDERR_LINES 0 MAX_RMS 0.15 REQUIRES cli_pair_x SETUP cli_match_x)
+add_test(NAME cli_disparity_x COMMAND beeline_pfm_check disparity ${_w}/x/disparity.pfm 160 120 5.6 0.1 0.7)
+set_tests_properties(cli_disparity_x PROPERTIES FIXTURES_REQUIRED cli_match_x)
+
+# ---- help is not an error
+cli_run(help 0 ARGS --help)
+cli_run(match_help 0 ARGS match --help)
+
+# ---- bad inputs: status 2, one line on stderr, no output file
+cli_run(synth_small 0 ARGS synth-pair ${_w}/small --width 32 --height 12 --shift 2 SETUP cli_pair_small)
+set(_f ${_w}/y/front.png)
+set(_r ${_w}/y/rear.png)
+set(_bad ${_w}/bad.pfm)
+set(_bad_png ${_w}/bad.png)
+function(cli_bad name)
+  cli_run(bad_${name} 2 ARGS ${ARGN} STDERR_LINES 1 STDOUT_LINES 0 NO_FILES ${_bad} ${_bad_png}
+          REQUIRES cli_pair_y cli_pair_small)
+endfunction()
+cli_bad(no_subcommand)
+cli_bad(unknown_subcommand frobnicate)
+cli_bad(missing_left match ${_w}/none.png ${_r} -o ${_bad})
+cli_bad(missing_right match ${_f} ${_w}/none.png -o ${_bad})
+cli_bad(not_an_image match ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt ${_r} -o ${_bad})
+cli_bad(pfm_as_image match ${_w}/y/truth.pfm ${_r} -o ${_bad})
+cli_bad(size_mismatch match ${_f} ${_w}/small/rear.png -o ${_bad})
+cli_bad(no_output match ${_f} ${_r})
+cli_bad(missing_operand match ${_f} -o ${_bad})
+cli_bad(unknown_option match ${_f} ${_r} -o ${_bad} --bogus)
+cli_bad(axis match ${_f} ${_r} -o ${_bad} --axis z)
+cli_bad(window_even match ${_f} ${_r} -o ${_bad} --window 4)
+cli_bad(prefilter_shift match ${_f} ${_r} -o ${_bad} --prefilter-shift 9)
+cli_bad(window_small match ${_f} ${_r} -o ${_bad} --window 1)
+cli_bad(window_large match ${_f} ${_r} -o ${_bad} --window 17)
+cli_bad(window_text match ${_f} ${_r} -o ${_bad} --window nine)
+cli_bad(window_vs_image match ${_w}/small/front.png ${_w}/small/rear.png -o ${_bad} --window 13 --disparities 2)
+cli_bad(disparities_zero match ${_f} ${_r} -o ${_bad} --disparities 0)
+cli_bad(disparities_large match ${_f} ${_r} -o ${_bad} --disparities 65)
+cli_bad(disparities_extent_y match ${_w}/small/front.png ${_w}/small/rear.png -o ${_bad} --window 3 --disparities 12)
+cli_bad(disparities_extent_x match ${_w}/small/front.png ${_w}/small/rear.png -o ${_bad} --window 3 --axis x
+        --disparities 32)
+cli_bad(tolerance_negative match ${_f} ${_r} -o ${_bad} --lr-tolerance -1)
+cli_bad(tolerance_and_no_check match ${_f} ${_r} -o ${_bad} --lr-tolerance 1 --no-lr-check)
+cli_bad(uniqueness_negative match ${_f} ${_r} -o ${_bad} --uniqueness -5)
+cli_bad(texture_negative match ${_f} ${_r} -o ${_bad} --texture -1)
+cli_bad(truth_missing match ${_f} ${_r} -o ${_bad} --truth ${_w}/none.pfm)
+cli_bad(truth_size match ${_f} ${_r} -o ${_bad} --truth ${_w}/small/truth.pfm)
+cli_bad(truth_not_pfm match ${_f} ${_r} -o ${_bad} --truth ${_f})
+cli_bad(output_folder_missing match ${_f} ${_r} -o ${_w}/none/out.pfm --png ${_bad_png})
+# The PFM could be written but the PNG cannot: neither may remain.
+cli_bad(png_folder_missing match ${_f} ${_r} -o ${_bad} --png ${_w}/none/vis.png)
+# A failed run replaces no existing output: the earlier PFM and PNG stay as they were.
+cli_run(bad_keeps_old_outputs 2 ARGS match ${_f} ${_r} -o ${_w}/y/disparity.pfm --png ${_w}/y/disparity.png
+        --window 9 --truth ${_w}/small/truth.pfm
+        STDERR_LINES 1 KEEP_FILES ${_w}/y/disparity.pfm ${_w}/y/disparity.png REQUIRES cli_match_y cli_pair_small)
+cli_run(bad_png_keeps_old_pfm 2 ARGS match ${_f} ${_r} -o ${_w}/y/disparity.pfm --png ${_w}/none/vis.png
+        STDERR_LINES 1 KEEP_FILES ${_w}/y/disparity.pfm REQUIRES cli_match_y)
+cli_bad(synth_shift_negative synth-pair ${_w}/bad_synth --shift -1)
+cli_bad(synth_shift_extent synth-pair ${_w}/bad_synth --height 20 --shift 20)
+cli_bad(synth_width synth-pair ${_w}/bad_synth --width 0)
+cli_bad(synth_axis synth-pair ${_w}/bad_synth --axis q)
+cli_bad(synth_seed synth-pair ${_w}/bad_synth --seed -3)
+# No file of a failed synth-pair remains.
+cli_run(bad_synth_no_files 2 ARGS synth-pair ${_w}/bad_synth2 --shift 300
+        STDERR_LINES 1 NO_FILES ${_w}/bad_synth2/front.png ${_w}/bad_synth2/rear.png ${_w}/bad_synth2/truth.pfm)
