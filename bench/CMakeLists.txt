@@ -1,0 +1,37 @@
+# Benchmarks: Google Benchmark timings of each kernel at the reference
+# configuration, with the OpenCV peers when OpenCV is found, and a tiny
+# executable for callgrind instruction counts.
+#
+#   cmake --preset bench && cmake --build --preset bench -j2
+#   build/bench/bench/beeline_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+find_package(benchmark REQUIRED)
+find_package(OpenCV QUIET COMPONENTS core imgproc calib3d)
+
+# The scene renderer and table generation use Eigen (generate.hpp needs it).
+find_package(Eigen3 3.3 REQUIRED CONFIG NO_MODULE)
+
+# Held to -Wall -Wextra and the project's stricter warnings, without -Werror
+# (a benchmark must not stop building on a new compiler's warning).
+set(BEELINE_BENCH_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wshadow)
+
+add_executable(beeline_bench beeline_bench.cpp)
+target_link_libraries(beeline_bench PRIVATE beeline::beeline Eigen3::Eigen benchmark::benchmark)
+target_compile_options(beeline_bench PRIVATE ${BEELINE_BENCH_WARNINGS})
+if(OpenCV_FOUND)
+  target_include_directories(beeline_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(beeline_bench PRIVATE ${OpenCV_LIBS})
+  target_compile_definitions(beeline_bench PRIVATE BEELINE_BENCH_HAVE_OPENCV=1)
+  message(STATUS "beeline bench: OpenCV ${OpenCV_VERSION} peers included")
+else()
+  target_compile_definitions(beeline_bench PRIVATE BEELINE_BENCH_HAVE_OPENCV=0)
+  message(STATUS "beeline bench: OpenCV not found, timing beeline kernels only")
+endif()
+
+# One reference frame through our stages N times, for callgrind (no Google Benchmark).
+add_executable(beeline_frame_once frame_once.cpp)
+target_link_libraries(beeline_frame_once PRIVATE beeline::beeline Eigen3::Eigen)
+target_compile_options(beeline_frame_once PRIVATE ${BEELINE_BENCH_WARNINGS} -g)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stereo_eval/CMakeLists.txt)
+  add_subdirectory(stereo_eval)
+endif()

@@ -1,0 +1,448 @@
+// Timings of each beeline kernel at the reference configuration
+// (two 1280 x 960 raw fisheye frames -> 200 x 288, D = 16, 9 x 9 window),
+// and of the OpenCV peers in the same run, one core, one thread.
+//
+//   build/bench/bench/beeline_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//
+// Every benchmark processes the pair (x2). Compare figures only inside one run.
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "scene.hpp"
+
+#if BEELINE_BENCH_HAVE_OPENCV
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#endif
+
+namespace {
+
+using bench::out_h;
+using bench::out_w;
+using bench::raw_h;
+using bench::raw_w;
+using bench::view_of;
+
+bench::Reference* ref = nullptr;
+bench::Matcher matcher_lr;    // static storage, as on the target (~116 kB each)
+bench::Matcher matcher_nolr;
+
+void set_bytes_counter(benchmark::State& state, const char* name, double bytes) {
+  state.counters[name] = benchmark::Counter(bytes, benchmark::Counter::kDefaults, benchmark::Counter::kIs1024);
+}
+
+// ---------------------------------------------------------------- ours
+
+void remap_pair(const beeline::RemapTableView& t, std::vector<std::uint8_t>& f, std::vector<std::uint8_t>& r) {
+  beeline::Status s1 = beeline::remap(t, view_of(ref->raw_front, raw_w, raw_h), view_of(f, out_w, out_h));
+  beeline::Status s2 = beeline::remap(t, view_of(ref->raw_rear, raw_w, raw_h), view_of(r, out_w, out_h));
+  benchmark::DoNotOptimize(s1);
+  benchmark::DoNotOptimize(s2);
+  benchmark::DoNotOptimize(f.data());
+  benchmark::DoNotOptimize(r.data());
+  benchmark::ClobberMemory();
+}
+
+void BM_ours_remap_x2_multitap(benchmark::State& state) {
+  std::vector<std::uint8_t> f(static_cast<std::size_t>(out_w) * out_h), r(f.size());
+  for (auto _ : state) remap_pair(ref->table_multi.view, f, r);
+  set_bytes_counter(state, "table_bytes", static_cast<double>(ref->table_multi.view.bytes()));
+  state.counters["taps"] = static_cast<double>(ref->table_multi.view.num_taps());
+}
+BENCHMARK(BM_ours_remap_x2_multitap)->Unit(benchmark::kMicrosecond);
+
+void BM_ours_remap_x2_singletap(benchmark::State& state) {
+  std::vector<std::uint8_t> f(static_cast<std::size_t>(out_w) * out_h), r(f.size());
+  for (auto _ : state) remap_pair(ref->table_single.view, f, r);
+  set_bytes_counter(state, "table_bytes", static_cast<double>(ref->table_single.view.bytes()));
+  state.counters["taps"] = static_cast<double>(ref->table_single.view.num_taps());
+}
+BENCHMARK(BM_ours_remap_x2_singletap)->Unit(benchmark::kMicrosecond);
+
+void scharr_pair(const std::vector<std::uint8_t>& f, const std::vector<std::uint8_t>& r, std::vector<std::uint8_t>& gf,
+                 std::vector<std::uint8_t>& gr) {
+  beeline::Status s1 = beeline::scharr_u8(view_of(f, out_w, out_h), view_of(gf, out_w, out_h), beeline::Axis::y, 2);
+  beeline::Status s2 = beeline::scharr_u8(view_of(r, out_w, out_h), view_of(gr, out_w, out_h), beeline::Axis::y, 2);
+  benchmark::DoNotOptimize(s1);
+  benchmark::DoNotOptimize(s2);
+  benchmark::DoNotOptimize(gf.data());
+  benchmark::DoNotOptimize(gr.data());
+  benchmark::ClobberMemory();
+}
+
+void BM_ours_scharr_u8_x2(benchmark::State& state) {
+  std::vector<std::uint8_t> gf(static_cast<std::size_t>(out_w) * out_h), gr(gf.size());
+  for (auto _ : state) scharr_pair(ref->rem_front, ref->rem_rear, gf, gr);
+}
+BENCHMARK(BM_ours_scharr_u8_x2)->Unit(benchmark::kMicrosecond);
+
+// The int16 output alone (the like-for-like of cv::Scharr CV_16S without conversion).
+void BM_ours_scharr_s16_x2(benchmark::State& state) {
+  std::vector<std::int16_t> gf(static_cast<std::size_t>(out_w) * out_h), gr(gf.size());
+  for (auto _ : state) {
+    beeline::Status s1 = beeline::scharr(view_of(ref->rem_front, out_w, out_h),
+                                         beeline::ImageView<std::int16_t>(gf.data(), out_w, out_h));
+    beeline::Status s2 = beeline::scharr(view_of(ref->rem_rear, out_w, out_h),
+                                         beeline::ImageView<std::int16_t>(gr.data(), out_w, out_h));
+    benchmark::DoNotOptimize(s1);
+    benchmark::DoNotOptimize(s2);
+    benchmark::DoNotOptimize(gf.data());
+    benchmark::DoNotOptimize(gr.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_ours_scharr_s16_x2)->Unit(benchmark::kMicrosecond);
+
+void match_once(bench::Matcher& m, const std::vector<std::uint8_t>& gf, const std::vector<std::uint8_t>& gr,
+                std::vector<beeline::disparity_q4>& disp) {
+  beeline::Status s = m.match(view_of(gf, out_w, out_h), view_of(gr, out_w, out_h),
+                              beeline::ImageView<beeline::disparity_q4>(disp.data(), out_w, out_h));
+  benchmark::DoNotOptimize(s);
+  benchmark::DoNotOptimize(disp.data());
+  benchmark::ClobberMemory();
+}
+
+void BM_ours_match_bidirectional(benchmark::State& state) {
+  std::vector<beeline::disparity_q4> disp(static_cast<std::size_t>(out_w) * out_h);
+  for (auto _ : state) match_once(matcher_lr, ref->grad_front, ref->grad_rear, disp);
+  set_bytes_counter(state, "working_bytes", static_cast<double>(bench::Matcher::working_bytes));
+}
+BENCHMARK(BM_ours_match_bidirectional)->Unit(benchmark::kMicrosecond);
+
+void BM_ours_match_one_way(benchmark::State& state) {
+  std::vector<beeline::disparity_q4> disp(static_cast<std::size_t>(out_w) * out_h);
+  for (auto _ : state) match_once(matcher_nolr, ref->grad_front, ref->grad_rear, disp);
+  set_bytes_counter(state, "working_bytes", static_cast<double>(bench::Matcher::working_bytes));
+}
+BENCHMARK(BM_ours_match_one_way)->Unit(benchmark::kMicrosecond);
+
+// The whole frame so far: remap x2 (multi-tap default) + scharr_u8 x2 + bidirectional match.
+void BM_ours_frame(benchmark::State& state) {
+  std::vector<std::uint8_t> f(static_cast<std::size_t>(out_w) * out_h), r(f.size()), gf(f.size()), gr(f.size());
+  std::vector<beeline::disparity_q4> disp(f.size());
+  for (auto _ : state) {
+    remap_pair(ref->table_multi.view, f, r);
+    scharr_pair(f, r, gf, gr);
+    match_once(matcher_lr, gf, gr, disp);
+  }
+  // Two tables (one per camera on a real rig), the matcher, and the images
+  // between stages: 2 remapped + 2 gradient (8 bit) + 1 disparity (16 bit).
+  const std::size_t px = static_cast<std::size_t>(out_w) * out_h;
+  set_bytes_counter(state, "working_bytes",
+                    static_cast<double>(2 * ref->table_multi.view.bytes() + bench::Matcher::working_bytes + 6 * px));
+}
+BENCHMARK(BM_ours_frame)->Unit(benchmark::kMicrosecond);
+
+#if BEELINE_BENCH_HAVE_OPENCV
+// ---------------------------------------------------------------- OpenCV
+
+// The layout StereoBM needs: transposed and mirrored, T(x, c) = remapped(c, k = out_h - 1 - x),
+// so that the front pixel x matches the rear pixel x - d (StereoBM's left -> right with
+// left = front, right = rear), and the disparity stays front-referenced as ours.
+struct CvPeer {
+  cv::Mat map1, map2;      // 200 x 288, our layout (CV_16SC2 + CV_16UC1)
+  cv::Mat map1_t, map2_t;  // 288 x 200 (width x height), StereoBM's layout
+  cv::Mat raw_front, raw_rear;
+  cv::Mat grad_front_t, grad_rear_t;  // the chain's Scharr + conversion outputs, StereoBM layout
+  cv::Ptr<cv::StereoBM> bm;
+  cv::Ptr<cv::StereoBM> bm_disp12;
+
+  static cv::Ptr<cv::StereoBM> make_bm(int disp12) {
+    cv::Ptr<cv::StereoBM> b = cv::StereoBM::create(bench::num_disp, bench::window);
+    // Like ours: no uniqueness, no texture threshold, no speckle filter. The
+    // default prefilter (x-Sobel, cap 31) cannot be switched off.
+    b->setUniquenessRatio(0);
+    b->setTextureThreshold(0);
+    b->setSpeckleWindowSize(0);
+    b->setSpeckleRange(0);
+    b->setMinDisparity(0);
+    b->setDisp12MaxDiff(disp12);
+    return b;
+  }
+
+  CvPeer() {
+    // Maps from our camera model in double, stored as float, then fixed point.
+    const beeline::detail::RemapGeometry g(ref->cam, bench::reference_params(1));
+    cv::Mat mx(out_h, out_w, CV_32F), my(out_h, out_w, CV_32F);
+    cv::Mat mxt(out_w, out_h, CV_32F), myt(out_w, out_h, CV_32F);
+    for (int k = 0; k < out_h; ++k) {
+      for (int c = 0; c < out_w; ++c) {
+        double u = 0, v = 0;
+        if (!g.project(c, k, u, v) || !g.inside(u, v)) u = v = -10.0;  // unmapped: the border value 0, as ours
+        mx.at<float>(k, c) = static_cast<float>(u);
+        my.at<float>(k, c) = static_cast<float>(v);
+        mxt.at<float>(c, out_h - 1 - k) = static_cast<float>(u);
+        myt.at<float>(c, out_h - 1 - k) = static_cast<float>(v);
+      }
+    }
+    cv::convertMaps(mx, my, map1, map2, CV_16SC2, false);
+    cv::convertMaps(mxt, myt, map1_t, map2_t, CV_16SC2, false);
+    raw_front = cv::Mat(raw_h, raw_w, CV_8U, ref->raw_front.data());
+    raw_rear = cv::Mat(raw_h, raw_w, CV_8U, ref->raw_rear.data());
+    bm = make_bm(-1);
+    bm_disp12 = make_bm(1);
+    cv::Mat rf, rr;
+    remap_pair(map1_t, map2_t, rf, rr);
+    cv::Mat sf, sr;
+    scharr_pair(rf, rr, 1, 0, sf, sr, grad_front_t, grad_rear_t);
+  }
+
+  std::size_t map_bytes() const { return map1.total() * map1.elemSize() + map2.total() * map2.elemSize(); }
+
+  void remap_pair(const cv::Mat& m1, const cv::Mat& m2, cv::Mat& f, cv::Mat& r) const {
+    cv::remap(raw_front, f, m1, m2, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::remap(raw_rear, r, m1, m2, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+  }
+  // cv::Scharr CV_16S, then the same 8-bit mapping as scharr_u8 (shift 2):
+  // 128 + g / 4, saturated (convertTo rounds half to even where ours rounds half up).
+  static void scharr_pair(const cv::Mat& f, const cv::Mat& r, int dx, int dy, cv::Mat& sf, cv::Mat& sr, cv::Mat& gf,
+                          cv::Mat& gr) {
+    cv::Scharr(f, sf, CV_16S, dx, dy);
+    cv::Scharr(r, sr, CV_16S, dx, dy);
+    sf.convertTo(gf, CV_8U, 0.25, 128.0);
+    sr.convertTo(gr, CV_8U, 0.25, 128.0);
+  }
+  // One pass: front-referenced disparity (CV_16S, Q4, invalid = -16).
+  void one_pass(const cv::Mat& gf, const cv::Mat& gr, cv::Mat& disp) const { bm->compute(gf, gr, disp); }
+
+  // A true left-right check: a second pass with the pair swapped and flipped
+  // (so that the rear image becomes StereoBM's left), flipped back, then the
+  // same consistency test as ours (tolerance 1 px, 16 in Q4).
+  struct TwoPassBuffers {
+    cv::Mat disp_r_flipped, disp_r, gf_flipped, gr_flipped;
+  };
+  void two_pass(const cv::Mat& gf, const cv::Mat& gr, cv::Mat& disp, TwoPassBuffers& b) const {
+    bm->compute(gf, gr, disp);
+    cv::flip(gf, b.gf_flipped, 1);
+    cv::flip(gr, b.gr_flipped, 1);
+    bm->compute(b.gr_flipped, b.gf_flipped, b.disp_r_flipped);
+    cv::flip(b.disp_r_flipped, b.disp_r, 1);
+    // disp_r(x) = d: rear pixel x matches front pixel x + d.
+    const int w = disp.cols;
+    for (int y = 0; y < disp.rows; ++y) {
+      std::int16_t* dl = disp.ptr<std::int16_t>(y);
+      const std::int16_t* dr = b.disp_r.ptr<std::int16_t>(y);
+      for (int x = 0; x < w; ++x) {
+        const int v = dl[x];
+        if (v < 0) continue;
+        const int xr = x - ((v + 8) >> 4);
+        const int rv = xr >= 0 ? dr[xr] : -16;
+        if (rv < 0 || std::abs(v - rv) > 16) dl[x] = -16;
+      }
+    }
+  }
+};
+
+CvPeer* cvp = nullptr;
+
+void clobber(const cv::Mat& m) {
+  benchmark::DoNotOptimize(m.data);
+  benchmark::ClobberMemory();
+}
+
+void BM_cv_remap_x2_fixedpoint(benchmark::State& state) {
+  cv::Mat f, r;
+  for (auto _ : state) {
+    cvp->remap_pair(cvp->map1, cvp->map2, f, r);
+    clobber(f);
+    clobber(r);
+  }
+  set_bytes_counter(state, "table_bytes", static_cast<double>(cvp->map_bytes()));
+}
+BENCHMARK(BM_cv_remap_x2_fixedpoint)->Unit(benchmark::kMicrosecond);
+
+// The same maps in StereoBM's layout (the transpose and mirror come free with the maps).
+void BM_cv_remap_x2_fixedpoint_transposed(benchmark::State& state) {
+  cv::Mat f, r;
+  for (auto _ : state) {
+    cvp->remap_pair(cvp->map1_t, cvp->map2_t, f, r);
+    clobber(f);
+    clobber(r);
+  }
+  set_bytes_counter(state, "table_bytes", static_cast<double>(cvp->map_bytes()));
+}
+BENCHMARK(BM_cv_remap_x2_fixedpoint_transposed)->Unit(benchmark::kMicrosecond);
+
+void BM_cv_scharr_x2_plus_convert(benchmark::State& state) {
+  const cv::Mat f(out_h, out_w, CV_8U, ref->rem_front.data()), r(out_h, out_w, CV_8U, ref->rem_rear.data());
+  cv::Mat sf, sr, gf, gr;
+  for (auto _ : state) {
+    CvPeer::scharr_pair(f, r, 0, 1, sf, sr, gf, gr);
+    clobber(gf);
+    clobber(gr);
+  }
+}
+BENCHMARK(BM_cv_scharr_x2_plus_convert)->Unit(benchmark::kMicrosecond);
+
+void BM_cv_scharr_x2_s16_only(benchmark::State& state) {
+  const cv::Mat f(out_h, out_w, CV_8U, ref->rem_front.data()), r(out_h, out_w, CV_8U, ref->rem_rear.data());
+  cv::Mat sf, sr;
+  for (auto _ : state) {
+    cv::Scharr(f, sf, CV_16S, 0, 1);
+    cv::Scharr(r, sr, CV_16S, 0, 1);
+    clobber(sf);
+    clobber(sr);
+  }
+}
+BENCHMARK(BM_cv_scharr_x2_s16_only)->Unit(benchmark::kMicrosecond);
+
+void BM_cv_convert_x2_only(benchmark::State& state) {
+  const cv::Mat f(out_h, out_w, CV_8U, ref->rem_front.data()), r(out_h, out_w, CV_8U, ref->rem_rear.data());
+  cv::Mat sf, sr, gf, gr;
+  cv::Scharr(f, sf, CV_16S, 0, 1);
+  cv::Scharr(r, sr, CV_16S, 0, 1);
+  for (auto _ : state) {
+    sf.convertTo(gf, CV_8U, 0.25, 128.0);
+    sr.convertTo(gr, CV_8U, 0.25, 128.0);
+    clobber(gf);
+    clobber(gr);
+  }
+}
+BENCHMARK(BM_cv_convert_x2_only)->Unit(benchmark::kMicrosecond);
+
+void BM_cv_stereobm_one_pass(benchmark::State& state) {
+  cv::Mat disp;
+  for (auto _ : state) {
+    cvp->one_pass(cvp->grad_front_t, cvp->grad_rear_t, disp);
+    clobber(disp);
+  }
+}
+BENCHMARK(BM_cv_stereobm_one_pass)->Unit(benchmark::kMicrosecond);
+
+void BM_cv_stereobm_one_pass_disp12(benchmark::State& state) {
+  cv::Mat disp;
+  for (auto _ : state) {
+    cvp->bm_disp12->compute(cvp->grad_front_t, cvp->grad_rear_t, disp);
+    clobber(disp);
+  }
+}
+BENCHMARK(BM_cv_stereobm_one_pass_disp12)->Unit(benchmark::kMicrosecond);
+
+void BM_cv_stereobm_two_pass_lr(benchmark::State& state) {
+  cv::Mat disp;
+  CvPeer::TwoPassBuffers b;
+  for (auto _ : state) {
+    cvp->two_pass(cvp->grad_front_t, cvp->grad_rear_t, disp, b);
+    clobber(disp);
+  }
+}
+BENCHMARK(BM_cv_stereobm_two_pass_lr)->Unit(benchmark::kMicrosecond);
+
+// OpenCV's chain: remap x2 (maps straight to StereoBM's layout), Scharr x2 +
+// conversion, StereoBM two-pass with the left-right check.
+void BM_cv_frame(benchmark::State& state) {
+  cv::Mat f, r, sf, sr, gf, gr, disp;
+  CvPeer::TwoPassBuffers b;
+  for (auto _ : state) {
+    cvp->remap_pair(cvp->map1_t, cvp->map2_t, f, r);
+    CvPeer::scharr_pair(f, r, 1, 0, sf, sr, gf, gr);
+    cvp->two_pass(gf, gr, disp, b);
+    clobber(disp);
+  }
+}
+BENCHMARK(BM_cv_frame)->Unit(benchmark::kMicrosecond);
+#endif
+
+// ---------------------------------------------------------------- set-up report
+
+struct DispStats {
+  int valid = 0;
+  int total = 0;
+  double mean = 0;
+};
+
+template <typename Get>
+DispStats disparity_stats(int w, int h, Get get) {
+  DispStats s;
+  double sum = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const int v = get(x, y);
+      ++s.total;
+      if (v >= 0) {
+        ++s.valid;
+        sum += v / 16.0;
+      }
+    }
+  }
+  s.mean = s.valid > 0 ? sum / s.valid : 0;
+  return s;
+}
+
+void report_setup() {
+  std::vector<beeline::disparity_q4> ours(static_cast<std::size_t>(out_w) * out_h);
+  match_once(matcher_lr, ref->grad_front, ref->grad_rear, ours);
+  const auto at = [&](int c, int k) { return int{ours[static_cast<std::size_t>(k) * out_w + static_cast<std::size_t>(c)]}; };
+  const DispStats so = disparity_stats(out_w, out_h, at);
+  std::printf("reference: raw %d x %d -> %d x %d, D = %d, window %d x %d\n", raw_w, raw_h, out_w, out_h,
+              bench::num_disp, bench::window, bench::window);
+  std::printf("memory: remap table multi-tap %zu B (%u taps) per camera, single-tap %zu B (%u taps) per camera; "
+              "SadMatcher<%d,%d>::working_bytes %zu B\n",
+              ref->table_multi.view.bytes(), ref->table_multi.view.num_taps(), ref->table_single.view.bytes(),
+              ref->table_single.view.num_taps(), out_w, bench::num_disp, bench::Matcher::working_bytes);
+  std::printf("ours (bidirectional): %d of %d pixels valid (%.1f %%), mean disparity %.2f px\n", so.valid, so.total,
+              100.0 * so.valid / so.total, so.mean);
+#if BEELINE_BENCH_HAVE_OPENCV
+  std::printf("OpenCV %s: cv::remap maps CV_16SC2 + CV_16UC1 %zu B per camera; threads %d\n", CV_VERSION,
+              cvp->map_bytes(), cv::getNumThreads());
+  cv::Mat disp;
+  CvPeer::TwoPassBuffers b;
+  cvp->two_pass(cvp->grad_front_t, cvp->grad_rear_t, disp, b);
+  const DispStats sc = disparity_stats(disp.cols, disp.rows, [&](int x, int y) { return int{disp.at<std::int16_t>(y, x)}; });
+  // Agreement: StereoBM's pixel (x, row c) is our (c, k = out_h - 1 - x).
+  int both = 0, agree = 0;
+  for (int c = 0; c < out_w; ++c) {
+    for (int k = 0; k < out_h; ++k) {
+      const int a = at(c, k);
+      const int bv = disp.at<std::int16_t>(c, out_h - 1 - k);
+      if (a >= 0 && bv >= 0) {
+        ++both;
+        if (std::abs(a - bv) <= 16) ++agree;
+      }
+    }
+  }
+  std::printf("StereoBM two-pass: %d of %d pixels valid (%.1f %%), mean disparity %.2f px; "
+              "valid in both: %d, of which within 1 px: %.1f %%\n",
+              sc.valid, sc.total, 100.0 * sc.valid / sc.total, sc.mean, both, both > 0 ? 100.0 * agree / both : 0.0);
+  // cv::remap (single-tap, fixed point) against our single-tap table.
+  cv::Mat f, r;
+  cvp->remap_pair(cvp->map1, cvp->map2, f, r);
+  std::vector<std::uint8_t> of(static_cast<std::size_t>(out_w) * out_h);
+  beeline::remap(ref->table_single.view, view_of(ref->raw_front, raw_w, raw_h), view_of(of, out_w, out_h));
+  int maxdiff = 0;
+  for (int k = 0; k < out_h; ++k)
+    for (int c = 0; c < out_w; ++c)
+      maxdiff = std::max(maxdiff, std::abs(int{f.at<std::uint8_t>(k, c)} - int{of[static_cast<std::size_t>(k) * out_w + static_cast<std::size_t>(c)]}));
+  std::printf("single-tap remap vs cv::remap (fixed point): largest difference %d grey levels\n", maxdiff);
+#endif
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+#if BEELINE_BENCH_HAVE_OPENCV
+  cv::setNumThreads(1);
+#endif
+  static bench::Reference reference;
+  ref = &reference;
+  bench::require(matcher_lr.configure(bench::match_params(true), out_w, out_h), "configure");
+  bench::require(matcher_nolr.configure(bench::match_params(false), out_w, out_h), "configure");
+#if BEELINE_BENCH_HAVE_OPENCV
+  static CvPeer peer;
+  cvp = &peer;
+#endif
+  report_setup();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,85 @@
+// One reference frame through our stages, N times (N from argv, default 1),
+// for instruction counts under callgrind. Each stage is its own non-inlined
+// extern "C" function, so that callgrind can collect it alone:
+//
+//   valgrind --tool=callgrind --callgrind-out-file=/tmp/cg.frame
+//     --toggle-collect=beeline_stage_remap --toggle-collect=beeline_stage_scharr
+//     --toggle-collect=beeline_stage_match build/bench/bench/beeline_frame_once 10
+//   callgrind_annotate --inclusive=yes /tmp/cg.frame | grep beeline_stage_
+// (one command line; the continuation backslashes are left out here)
+//
+// (inclusive Ir of each stage / N = instructions per frame), or total Ir of
+// N = 11 minus N = 1, divided by 10. Stages: remap x2 (multi-tap default, or
+// single-tap with the argument "single"), scharr_u8 x2, match (bidirectional,
+// or one-way with "oneway").
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "scene.hpp"
+
+namespace {
+
+bench::Matcher matcher;
+std::vector<std::uint8_t> f, r, gf, gr;
+std::vector<beeline::disparity_q4> disp;
+
+}  // namespace
+
+extern "C" {
+
+__attribute__((noinline)) int beeline_stage_remap(const beeline::RemapTableView* t, const bench::Reference* ref) {
+  using bench::view_of;
+  const beeline::Status s1 = beeline::remap(*t, view_of(ref->raw_front, bench::raw_w, bench::raw_h), view_of(f, bench::out_w, bench::out_h));
+  const beeline::Status s2 = beeline::remap(*t, view_of(ref->raw_rear, bench::raw_w, bench::raw_h), view_of(r, bench::out_w, bench::out_h));
+  return static_cast<int>(s1) | static_cast<int>(s2);
+}
+
+__attribute__((noinline)) int beeline_stage_scharr() {
+  using bench::view_of;
+  const beeline::Status s1 = beeline::scharr_u8(view_of(f, bench::out_w, bench::out_h), view_of(gf, bench::out_w, bench::out_h));
+  const beeline::Status s2 = beeline::scharr_u8(view_of(r, bench::out_w, bench::out_h), view_of(gr, bench::out_w, bench::out_h));
+  return static_cast<int>(s1) | static_cast<int>(s2);
+}
+
+__attribute__((noinline)) int beeline_stage_match() {
+  using bench::view_of;
+  return static_cast<int>(matcher.match(view_of(gf, bench::out_w, bench::out_h), view_of(gr, bench::out_w, bench::out_h),
+                                        beeline::ImageView<beeline::disparity_q4>(disp.data(), bench::out_w, bench::out_h)));
+}
+
+}  // extern "C"
+
+int main(int argc, char** argv) {
+  const int n = argc > 1 ? std::atoi(argv[1]) : 1;
+  bool single = false, oneway = false;
+  for (int i = 2; i < argc; ++i) {
+    if (std::strcmp(argv[i], "single") == 0) single = true;
+    if (std::strcmp(argv[i], "oneway") == 0) oneway = true;
+  }
+  if (n < 0) {
+    std::fprintf(stderr, "usage: %s N [single] [oneway]\n", argv[0]);
+    return 1;
+  }
+  static bench::Reference ref;
+  const std::size_t px = static_cast<std::size_t>(bench::out_w) * bench::out_h;
+  f.assign(px, 0);
+  r.assign(px, 0);
+  gf.assign(px, 0);
+  gr.assign(px, 0);
+  disp.assign(px, 0);
+  bench::require(matcher.configure(bench::match_params(!oneway), bench::out_w, bench::out_h), "configure");
+  const beeline::RemapTableView& t = single ? ref.table_single.view : ref.table_multi.view;
+  int status = 0;
+  for (int i = 0; i < n; ++i) {
+    status |= beeline_stage_remap(&t, &ref);
+    status |= beeline_stage_scharr();
+    status |= beeline_stage_match();
+  }
+  long valid = 0;
+  for (beeline::disparity_q4 d : disp) valid += d >= 0;
+  std::printf("frames %d, table %s (%u taps), match %s: %ld valid disparities, status %d\n", n,
+              single ? "single-tap" : "multi-tap", t.num_taps(), oneway ? "one-way" : "bidirectional", valid, status);
+  return status == 0 ? 0 : 1;
+}
