@@ -31,7 +31,7 @@ using bench::raw_w;
 using bench::view_of;
 
 bench::Reference* ref = nullptr;
-bench::Matcher matcher_lr;    // static storage, as on the target (~116 kB each)
+bench::Matcher matcher_lr;    // static storage, as on the target (~53 kB each)
 bench::Matcher matcher_nolr;
 
 void set_bytes_counter(benchmark::State& state, const char* name, double bytes) {

@@ -381,7 +381,7 @@ TEST(SadMatcher, HonoursStrides) {
 
 TEST(SadMatcher, WorkingMemoryIsAsStated) {
   using Reference = beeline::SadMatcher<200, 16>;
-  EXPECT_EQ(Reference::working_bytes, 116600u);
+  EXPECT_EQ(Reference::working_bytes, 52600u);
   // The object is its working memory plus a few words of configuration.
   EXPECT_GE(sizeof(Reference), Reference::working_bytes);
   EXPECT_LE(sizeof(Reference), Reference::working_bytes + 128);

@@ -9,7 +9,8 @@
 //   C(k, c, d) = sum over the window of |F(k + i, c + j) - R(k + i + d, c + j)|.
 // The reverse (rear-referenced) cost is read from the same costs along the
 // other diagonal, C_rear(k', c, d) = C(k' - d, c, d), so the bidirectional
-// check needs no second cost volume: a ring of the last D cost rows.
+// check needs no second cost volume: each front cost row is folded, as it is
+// made, into a running minimum for the D rear rows it reaches.
 //
 // Matching along image columns (Middlebury's x axis) is the same problem on
 // transposed images; the CLI does that transposition.
@@ -58,12 +59,13 @@ inline int subpixel_q4(int c_minus, int c0, int c_plus) noexcept {
 
 }  // namespace sad_detail
 
-// MaxWidth and MaxDisparities fix the working memory (static arrays, no heap):
-// the column sums (D x W), the ring of D cost rows (D x D x W) kept for the
-// reverse check, the reverse disparities (D x W), the texture sums (2 W) and
-// the running minimum (3 W): working_bytes = 2 W ((D + 1)^2 + 1) + 3 W.
-// Reference configuration (W = 200, D = 16): 116,600 bytes. Place the object
-// in static memory.
+// MaxWidth and MaxDisparities fix the working memory (static arrays, no heap),
+// O(W x D) and independent of the image height and the window: the column
+// sums and the current cost row (D x W each, 16-bit), the running reverse
+// minimum of the D rear rows in flight (10 bytes per column and row), their
+// reverse disparities (D x W, 16-bit), the texture sums (2 W) and the front
+// minimum (3 W): working_bytes = 16 W D + 7 W. Reference configuration
+// (W = 200, D = 16): 52,600 bytes. Place the object in static memory.
 // Layouts are d-major (one contiguous row of columns per disparity), so that
 // every step vectorises across columns.
 template <int MaxWidth, int MaxDisparities>
@@ -75,8 +77,7 @@ class SadMatcher {
   static constexpr int max_width = MaxWidth;
   static constexpr int max_disparities = MaxDisparities;
   static constexpr std::size_t working_bytes =
-      2 * static_cast<std::size_t>(MaxWidth) * ((MaxDisparities + 1) * (MaxDisparities + 1) + 1) +
-      3 * static_cast<std::size_t>(MaxWidth);
+      16 * static_cast<std::size_t>(MaxWidth) * MaxDisparities + 7 * static_cast<std::size_t>(MaxWidth);
 
   // Checks the parameters for images of width x height; match() then
   // accepts only images of that size.
@@ -123,10 +124,10 @@ class SadMatcher {
       // Disparities whose rear window stays inside the image: k + r + d <= h - 1.
       const int nd = (h - r - k) < n ? (h - r - k) : n;
       update_column_sums(front, rear, k, nd);
-      std::uint16_t* cost = cost_row(k);
-      aggregate_row(cost, nd);
-      decide_front_row(cost, nd, disparity.row(k));
+      aggregate_row(cost_, nd);
+      decide_front_row(cost_, nd, disparity.row(k));
       if (params_.lr_check) {
+        fold_into_rear_rows(k, nd);
         decide_rear_row(k);
         // Front row kk needs rear rows up to kk + n - 1, all decided by now.
         for (; next_check <= k - (n - 1); ++next_check) check_row(disparity.row(next_check), next_check);
@@ -141,13 +142,10 @@ class SadMatcher {
  private:
   std::size_t w() const noexcept { return static_cast<std::size_t>(width_); }
   std::uint16_t* plane(std::uint16_t* base, int d) const noexcept { return base + static_cast<std::size_t>(d) * w(); }
-  std::uint16_t* cost_row(int k) noexcept {
-    const auto n = static_cast<std::size_t>(params_.num_disparities);
-    return cost_ring_ + static_cast<std::size_t>(k % params_.num_disparities) * n * w();
+  std::size_t slot(int k) const noexcept {
+    return static_cast<std::size_t>(k % params_.num_disparities) * w();
   }
-  std::int16_t* rear_row(int k) noexcept {
-    return rear_ring_ + static_cast<std::size_t>(k % params_.num_disparities) * w();
-  }
+  std::int16_t* rear_row(int k) noexcept { return rear_ring_ + slot(k); }
   void fill_row(disparity_q4* out, disparity_q4 v) const noexcept {
     for (int c = 0; c < width_; ++c) out[c] = v;
   }
@@ -286,28 +284,69 @@ class SadMatcher {
     }
   }
 
-  // Reverse disparities of rear row k, from C_rear(k, c, d) = C(k - d, c, d):
-  // plane d of the cost row k - d. Front rows k - d for d <= min(n - 1, k - r)
-  // exist and are in the ring; their costs at those d are all in range
-  // (k <= h - 1 - r).
+  // The reverse costs of rear row k' are C_rear(k', c, d) = C(k' - d, c, d):
+  // front row k contributes plane d to rear row k + d. A rear row receives
+  // d = dmax(k') = min(n - 1, k' - r) first, from front row k' - dmax, then
+  // d - 1 from the next front row, down to d = 0 from front row k'. The
+  // running state per rear row and column keeps the minimum (lowest d on
+  // ties: later contributions have lower d, so <= replaces), the cost at
+  // d + 1 seen just before it, and the cost at d - 1 that arrives just after.
+  // Rear rows past h - 1 - r (d >= nd) are never decided and get nothing.
+  void fold_into_rear_rows(int k, int nd) noexcept {
+    const int wi = width_;
+    const int n = params_.num_disparities;
+    const int r = params_.window / 2;
+    for (int d = 0; d < nd; ++d) {
+      const int kr = k + d;
+      const int dmax = (kr - r) < (n - 1) ? (kr - r) : (n - 1);
+      const std::uint16_t* v = plane(cost_, d);
+      const std::size_t s0 = slot(kr);
+      std::uint16_t* best = rear_best_ + s0;
+      std::uint16_t* plus = rear_plus_ + s0;
+      std::uint16_t* minus = rear_minus_ + s0;
+      std::uint16_t* prev = rear_prev_ + s0;
+      std::uint8_t* bd = rear_d_ + s0;
+      std::uint8_t* need = rear_need_minus_ + s0;
+      if (d == dmax) {  // the first contribution to rear row kr
+        for (int c = 0; c < wi; ++c) {
+          best[c] = v[c], bd[c] = static_cast<std::uint8_t>(d), plus[c] = sad_detail::cost_none;
+          minus[c] = sad_detail::cost_none, prev[c] = v[c], need[c] = 1;
+        }
+        continue;
+      }
+      for (int c = 0; c < wi; ++c) {
+        const std::uint16_t x = v[c];
+        minus[c] = need[c] ? x : minus[c];
+        const bool lower = x <= best[c];
+        plus[c] = lower ? prev[c] : plus[c];
+        best[c] = lower ? x : best[c];
+        bd[c] = lower ? static_cast<std::uint8_t>(d) : bd[c];
+        need[c] = lower ? 1 : 0;
+        prev[c] = x;
+      }
+    }
+  }
+
+  // Rear row k is complete once front row k has contributed d = 0.
   void decide_rear_row(int k) noexcept {
     const int wi = width_;
     const int n = params_.num_disparities;
     const int r = params_.window / 2;
     const int dmax = (k - r) < (n - 1) ? (k - r) : (n - 1);
-    const std::uint16_t* planes[64];
-    for (int d = 0; d <= dmax; ++d) planes[d] = plane(cost_row(k - d), d);
-    argmin_planes(planes, dmax + 1);
+    const std::size_t s0 = slot(k);
     std::int16_t* out = rear_row(k);
     for (int c = 0; c < wi; ++c) {
-      const int best = best_d_[c];
+      const int best = rear_d_[s0 + static_cast<std::size_t>(c)];
       if (c < r || c > wi - 1 - r || (best == dmax && dmax < n - 1)) {
         // As for the front: a minimum where the search was cut short is out of reach.
         out[c] = disparity_border;
         continue;
       }
       int q = 0;
-      if (best > 0 && best < dmax) q = sad_detail::subpixel_q4(planes[best - 1][c], best_cost_[c], planes[best + 1][c]);
+      if (best > 0 && best < dmax)
+        q = sad_detail::subpixel_q4(rear_minus_[s0 + static_cast<std::size_t>(c)],
+                                    rear_best_[s0 + static_cast<std::size_t>(c)],
+                                    rear_plus_[s0 + static_cast<std::size_t>(c)]);
       out[c] = static_cast<std::int16_t>(best * disparity_one + q);
     }
   }
@@ -330,7 +369,14 @@ class SadMatcher {
   int height_ = 0;
   bool configured_ = false;
   std::uint16_t vsum_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
-  std::uint16_t cost_ring_[static_cast<std::size_t>(MaxWidth) * MaxDisparities * MaxDisparities] = {};
+  std::uint16_t cost_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
+  // Running reverse minimum of the rear rows in flight, slot k % n each.
+  std::uint16_t rear_best_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
+  std::uint16_t rear_plus_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
+  std::uint16_t rear_minus_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
+  std::uint16_t rear_prev_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
+  std::uint8_t rear_d_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
+  std::uint8_t rear_need_minus_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
   std::int16_t rear_ring_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
   std::uint16_t tex_col_[MaxWidth] = {};
   std::uint16_t tex_row_[MaxWidth] = {};
