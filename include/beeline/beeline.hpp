@@ -8,6 +8,7 @@
 //   remap/remap.hpp            the table remap kernel (fixed point)
 //   filter/scharr.hpp          Scharr prefilter
 //   stereo/sad.hpp             1-D SAD matching, sub-pixel fit, bidirectional check
+//   pipeline.hpp               one frame end to end, with static buffers
 #pragma once
 
 #include "beeline/core/fixed_point.hpp"
@@ -19,3 +20,4 @@
 #include "beeline/remap/remap.hpp"
 #include "beeline/remap/table.hpp"
 #include "beeline/stereo/sad.hpp"
+#include "beeline/pipeline.hpp"

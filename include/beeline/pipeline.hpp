@@ -1,0 +1,83 @@
+// One frame, end to end, with static buffers: raw front and rear frames ->
+// remap -> Scharr -> bidirectional SAD. The pipeline owns every buffer (put
+// the object in static memory) and calls the stages in order; each stage is
+// the same function a caller could use alone.
+#pragma once
+
+#include <cstdint>
+
+#include "beeline/core/fixed_point.hpp"
+#include "beeline/core/image.hpp"
+#include "beeline/core/status.hpp"
+#include "beeline/filter/scharr.hpp"
+#include "beeline/remap/remap.hpp"
+#include "beeline/remap/table.hpp"
+#include "beeline/stereo/sad.hpp"
+
+namespace beeline {
+
+// The flight configuration's sizes, in the type: buffers are arrays and loops
+// have known bounds. A runtime MatchParams within these maxima is checked once,
+// in configure().
+template <int Width, int Height, int MaxDisparities>
+struct PipelineConfig {
+  static constexpr int width = Width;
+  static constexpr int height = Height;
+  static constexpr int max_disparities = MaxDisparities;
+};
+
+// The chapter's Table 1: 200 x 288 remapped, disparities up to 16.
+using ReferenceConfig = PipelineConfig<200, 288, 16>;
+
+template <class Config>
+class Pipeline {
+ public:
+  static constexpr int width = Config::width;
+  static constexpr int height = Config::height;
+  using Matcher = SadMatcher<width, Config::max_disparities>;
+
+  // The tables stay the caller's (flash or a generated table's storage) and
+  // must outlive the pipeline's use of them. Both must map to width x height.
+  Status configure(const RemapTableView& front_table, const RemapTableView& rear_table, const MatchParams& match,
+                   int prefilter_shift = scharr_default_shift) noexcept {
+    configured_ = false;
+    if (front_table.width != width || front_table.height != height || rear_table.width != width ||
+        rear_table.height != height)
+      return Status::table_mismatch;
+    if (Status s = validate_remap_table(front_table); s != Status::ok) return s;
+    if (Status s = validate_remap_table(rear_table); s != Status::ok) return s;
+    if (!scharr_shift_valid(prefilter_shift)) return Status::bad_parameter;
+    if (Status s = matcher_.configure(match, width, height); s != Status::ok) return s;
+    front_table_ = front_table;
+    rear_table_ = rear_table;
+    prefilter_shift_ = prefilter_shift;
+    configured_ = true;
+    return Status::ok;
+  }
+
+  // Runs one frame. On an error the outputs are not to be used.
+  Status process(ImageView<const std::uint8_t> front_raw, ImageView<const std::uint8_t> rear_raw) noexcept {
+    if (!configured_) return Status::not_configured;
+    Status s = remap(front_table_, front_raw, front_.view());
+    if (s == Status::ok) s = remap(rear_table_, rear_raw, rear_.view());
+    if (s == Status::ok) s = scharr_u8(front_.view(), front_g_.view(), Axis::y, prefilter_shift_);
+    if (s == Status::ok) s = scharr_u8(rear_.view(), rear_g_.view(), Axis::y, prefilter_shift_);
+    if (s == Status::ok) s = matcher_.match(front_g_.view(), rear_g_.view(), disparity_.view());
+    return s;
+  }
+
+  ImageView<const std::uint8_t> remapped_front() const noexcept { return front_.view(); }
+  ImageView<const std::uint8_t> remapped_rear() const noexcept { return rear_.view(); }
+  ImageView<const disparity_q4> disparity() const noexcept { return disparity_.view(); }
+
+ private:
+  RemapTableView front_table_{};
+  RemapTableView rear_table_{};
+  int prefilter_shift_ = scharr_default_shift;
+  bool configured_ = false;
+  FixedImage<std::uint8_t, width, height> front_, rear_, front_g_, rear_g_;
+  FixedImage<disparity_q4, width, height> disparity_;
+  Matcher matcher_;
+};
+
+}  // namespace beeline
