@@ -32,6 +32,17 @@ add_executable(beeline_frame_once frame_once.cpp)
 target_link_libraries(beeline_frame_once PRIVATE beeline::beeline Eigen3::Eigen)
 target_compile_options(beeline_frame_once PRIVATE ${BEELINE_BENCH_WARNINGS} -g)
 
+# The plane fits against the chapter's BOBYQA (NLopt: a bench-only dependency, Debian libnlopt-cxx-dev).
+find_package(NLopt CONFIG QUIET)
+if(NLopt_FOUND)
+  add_executable(beeline_fit_bench fit_bench.cpp)
+  target_link_libraries(beeline_fit_bench PRIVATE beeline::beeline benchmark::benchmark ${NLOPT_LIBRARIES})
+  target_include_directories(beeline_fit_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # plane_synth.hpp
+  target_compile_options(beeline_fit_bench PRIVATE ${BEELINE_BENCH_WARNINGS})
+else()
+  message(STATUS "beeline bench: NLopt not found, beeline_fit_bench (closed form vs BOBYQA) not built")
+endif()
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stereo_eval/CMakeLists.txt)
   add_subdirectory(stereo_eval)
 endif()

@@ -8,6 +8,12 @@
 //   remap/remap.hpp            the table remap kernel (fixed point)
 //   filter/scharr.hpp          Scharr prefilter
 //   stereo/sad.hpp             1-D SAD matching, sub-pixel fit, bidirectional check
+//   geometry/rays.hpp          the separable per-pixel ray table (Q14); rays_generate.hpp builds it
+//   geometry/ranging.hpp       Eq. 2: K = b H / r_max, disparity -> radial distance, reprojection
+//   geometry/clearance.hpp     collision-free cylinder, clearance profile, gorge balance
+//   geometry/plane_fit.hpp     disparity-space ground-plane fit, closed form from integer sums
+//   geometry/plane_fit_3d.hpp  the chapter's 3D total-least-squares fit (comparison)
+//   geometry/ransac.hpp        RANSAC in disparity space (3-point minimal solve, MSAC, refits)
 //   pipeline.hpp               one frame end to end, with static buffers
 #pragma once
 
@@ -20,4 +26,11 @@
 #include "beeline/remap/remap.hpp"
 #include "beeline/remap/table.hpp"
 #include "beeline/stereo/sad.hpp"
+
+#include "beeline/geometry/clearance.hpp"
+#include "beeline/geometry/plane_fit.hpp"
+#include "beeline/geometry/plane_fit_3d.hpp"
+#include "beeline/geometry/ranging.hpp"
+#include "beeline/geometry/ransac.hpp"
+#include "beeline/geometry/rays.hpp"
 #include "beeline/pipeline.hpp"

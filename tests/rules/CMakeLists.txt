@@ -29,6 +29,17 @@ foreach(compiler IN ITEMS GXX CLANGXX)
   endforeach()
 endforeach()
 
+# The geometry stage's float path compiles without double promotion (firmware is single precision).
+foreach(compiler IN ITEMS GXX CLANGXX)
+  if(BEELINE_${compiler})
+    string(TOLOWER ${compiler} cname)
+    add_test(NAME rules.geometry_float_path.${cname}
+      COMMAND ${BEELINE_${compiler}} -std=c++17 -fsyntax-only -Wall -Wextra -Wpedantic -Wconversion -Wshadow
+        -Wdouble-promotion -Wfloat-conversion -Werror -fno-exceptions -fno-rtti -I${BEELINE_INCLUDE_DIR}
+        ${CMAKE_CURRENT_SOURCE_DIR}/geometry_float_path.cpp)
+  endif()
+endforeach()
+
 add_test(NAME rules.no_forbidden_constructs
   COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${BEELINE_INCLUDE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/forbidden_constructs.cmake)
 

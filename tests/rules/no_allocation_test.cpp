@@ -9,6 +9,11 @@
 
 #include "beeline/beeline.hpp"
 #include "beeline/remap/generate.hpp"
+#include "beeline/geometry/clearance.hpp"
+#include "beeline/geometry/plane_fit.hpp"
+#include "beeline/geometry/plane_fit_3d.hpp"
+#include "beeline/geometry/ransac.hpp"
+#include "beeline/geometry/rays_generate.hpp"
 
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);
@@ -59,6 +64,7 @@ std::uint8_t front[H][W], rear[H][W], front_g[H][W], rear_g[H][W];
 std::int16_t grad[H][W];
 beeline::disparity_q4 disp[H][W];
 beeline::SadMatcher<W, 16> matcher;
+beeline::RayTable<W, H> rays;
 
 int fail(const char* what) {
   std::printf("FAIL: %s\n", what);
@@ -112,6 +118,21 @@ int main() {
   // Failing calls must not allocate either (no error strings built on the heap).
   if (matcher.match({nullptr, W, H}, b, {&disp[0][0], W, H}) == beeline::Status::ok) return fail("null accepted");
   const char* msg = beeline::to_string(beeline::Status::bad_window);
+  // Geometry: ray table (start-up), accumulation + closed-form solve, RANSAC with IRLS, 3D fit, clearance.
+  const beeline::ImageView<const beeline::disparity_q4> dv(&disp[0][0], W, H);
+  beeline::Ranging<float> rng;
+  beeline::PlaneEstimate<float> fit;
+  beeline::RansacParams rp;
+  rp.irls_iterations = 2;
+  beeline::RansacResult<double> rr;
+  beeline::Clearance<float> cyl;
+  if (beeline::generate_ray_table(beeline::RayParams{}, rays) != beeline::Status::ok ||
+      beeline::make_ranging(0.2f, H, 3.5f, rng) != beeline::Status::ok)
+    return fail("rays");
+  (void)beeline::fit_plane_guarded(dv, rays, rng.k_m_px, beeline::PlaneFitParams{}, fit);
+  (void)beeline::fit_plane_ransac(dv, rays, static_cast<double>(rng.k_m_px), rp, rr);
+  (void)beeline::fit_plane_3d(dv, rays, rng, fit);
+  (void)beeline::cylinder_clearance(dv, rng, cyl);
   armed = false;
 
   std::printf("kernels ran with %lu allocations (%s)\n", allocations, msg);

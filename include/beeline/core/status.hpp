@@ -18,7 +18,11 @@ enum class Status : unsigned char {
   table_capacity,       // generated table does not fit the storage given
   not_configured,       // an object used before a successful configure()
   no_solution,          // a numeric solve did not converge or is degenerate
-  table_corrupt         // a remap table inconsistent with itself or reading outside its raw image
+  table_corrupt,        // a remap table inconsistent with itself or reading outside its raw image
+  too_few_points,       // a fit with fewer than 3 usable points
+  degenerate_support,   // the points do not constrain a plane (e.g. all in one column)
+  non_finite,           // a NaN or infinity in a float input
+  plane_at_infinity     // all disparities zero: the plane is at infinity, no height
 };
 
 constexpr const char* to_string(Status s) noexcept {
@@ -38,6 +42,10 @@ constexpr const char* to_string(Status s) noexcept {
     case Status::not_configured: return "not configured";
     case Status::no_solution: return "no solution";
     case Status::table_corrupt: return "remap table inconsistent or out of bounds";
+    case Status::too_few_points: return "fewer than 3 usable points";
+    case Status::degenerate_support: return "degenerate support: the points do not constrain a plane";
+    case Status::non_finite: return "non-finite value in a float input";
+    case Status::plane_at_infinity: return "all disparities zero: plane at infinity, no height";
   }
   return "unknown status";
 }
