@@ -4,7 +4,8 @@ find_package(PkgConfig REQUIRED)
 # Debian's libstb-dev: headers plus libstb.a, which holds the implementations.
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
-add_executable(beeline_cli beeline.cpp)
+add_executable(beeline_cli beeline.cpp cmd_fit.cpp)
+target_sources(beeline_cli PRIVATE cmd_render.cpp)
 set_target_properties(beeline_cli PROPERTIES OUTPUT_NAME beeline)
 target_compile_features(beeline_cli PRIVATE cxx_std_17)
 target_link_libraries(beeline_cli PRIVATE beeline::beeline CLI11::CLI11 PkgConfig::STB)

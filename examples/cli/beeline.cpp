@@ -2,6 +2,8 @@
 //
 //   beeline match LEFT RIGHT -o OUT.pfm [options]   disparities of an image pair
 //   beeline synth-pair DIR [options]                a textured pair with a known shift
+//   beeline fit DISP.pfm [options]                  roll, pitch, height and clearance as JSON (cmd_fit.cpp)
+//   beeline render --scene arena|terrain -o DIR     synthetic raw frames and truth (cmd_render.cpp)
 //
 // Every error prints one line on stderr and exits with status 2; outputs are
 // written only once everything has succeeded, each one atomically, so a
@@ -29,6 +31,8 @@
 #include "beeline/io/pfm.hpp"
 #include "beeline/sim/texture.hpp"
 #include "beeline/stereo/sad.hpp"
+#include "cmd_fit.hpp"
+#include "cmd_render.hpp"
 
 namespace {
 
@@ -343,6 +347,9 @@ int main(int argc, char** argv) {
   SynthOptions synth;
   add_match(app, match);
   add_synth(app, synth);
+  beeline_cli::FitOptions fit;
+  beeline_cli::add_fit(app, fit);
+  beeline_cli::add_render(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -356,5 +363,7 @@ int main(int argc, char** argv) {
     return fail(what);
   }
   if (app.got_subcommand("match")) return run_match(match);
+  if (app.got_subcommand("fit")) return beeline_cli::run_fit(fit);
+  if (app.got_subcommand("render")) return beeline_cli::run_render();
   return run_synth(synth);
 }

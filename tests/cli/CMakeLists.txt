@@ -121,3 +121,72 @@ cli_bad(synth_seed synth-pair ${_w}/bad_synth --seed -3)
 # No file of a failed synth-pair remains.
 cli_run(bad_synth_no_files 2 ARGS synth-pair ${_w}/bad_synth2 --shift 300
         STDERR_LINES 1 NO_FILES ${_w}/bad_synth2/front.png ${_w}/bad_synth2/rear.png ${_w}/bad_synth2/truth.pfm)
+
+# ---- beeline fit: synthetic ground planes (Table 1 geometry, 0.25 px noise) and the bad inputs
+add_executable(beeline_plane_pfm plane_pfm.cpp)
+target_link_libraries(beeline_plane_pfm PRIVATE beeline::beeline)
+target_include_directories(beeline_plane_pfm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)  # plane_synth.hpp
+target_compile_options(beeline_plane_pfm PRIVATE ${BEELINE_WARNINGS})
+set(_fw ${_w}/fit)
+file(MAKE_DIRECTORY ${_fw})
+add_test(NAME cli_fit_maps COMMAND ${CMAKE_COMMAND} -E chdir ${_fw} sh -c
+  "$<TARGET_FILE:beeline_plane_pfm> plane plane.pfm 10 -5 4 7 && $<TARGET_FILE:beeline_plane_pfm> obstacle obstacle.pfm -12 6 8 8 && $<TARGET_FILE:beeline_plane_pfm> nan nan.pfm && $<TARGET_FILE:beeline_plane_pfm> zeros zeros.pfm && $<TARGET_FILE:beeline_plane_pfm> inf inf.pfm && $<TARGET_FILE:beeline_plane_pfm> small small.pfm")
+set_tests_properties(cli_fit_maps PROPERTIES FIXTURES_SETUP cli_fit_maps)
+function(cli_fit_check name expect)
+  list(JOIN ARGN "|" _args)
+  add_test(NAME cli_fit_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${_cli}|fit|${_args}" "-DEXPECT=${expect}"
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_fit_json.cmake)
+  set_tests_properties(cli_fit_${name} PROPERTIES FIXTURES_REQUIRED cli_fit_maps)
+endfunction()
+cli_fit_check(closed_form "status=ok|method=closed_form|roll_deg~10~0.5|pitch_deg~-5~0.5|height_m~4~0.08|points>40000|cylinder_radius_m~2.8~0.25"
+              ${_fw}/plane.pfm)
+cli_fit_check(ransac "status=ok|method=ransac|roll_deg~-12~0.5|pitch_deg~6~0.5|height_m~8~0.16|inliers>20000"
+              ${_fw}/obstacle.pfm --ransac --seed 5)
+# Table 1 spelled out gives the same answer as the defaults.
+cli_fit_check(explicit_defaults "status=ok|roll_deg~10~0.5|height_m~4~0.08"
+              ${_fw}/plane.pfm --baseline-mm 200 --cols 200 --rows 288 --psi-min-deg -100 --psi-max-deg 100 --r-max 3.5)
+cli_run(fit_help 0 ARGS fit --help)
+function(cli_fit_bad name stdout_lines)
+  cli_run(bad_fit_${name} 2 ARGS fit ${ARGN} STDERR_LINES 1 STDOUT_LINES ${stdout_lines} REQUIRES cli_fit_maps)
+endfunction()
+cli_fit_bad(missing 0 ${_fw}/none.pfm)
+cli_fit_bad(not_pfm 0 ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
+cli_fit_bad(size_mismatch 0 ${_fw}/small.pfm)
+cli_fit_bad(cols_mismatch 0 ${_fw}/plane.pfm --cols 100)
+cli_fit_bad(non_finite 0 ${_fw}/inf.pfm)
+cli_fit_bad(r_max 0 ${_fw}/plane.pfm --r-max 9)
+cli_fit_bad(psi_range 0 ${_fw}/plane.pfm --psi-min-deg 10 --psi-max-deg 10)
+cli_fit_bad(baseline_negative 0 ${_fw}/plane.pfm --baseline-mm -200)
+cli_fit_bad(baseline_text 0 ${_fw}/plane.pfm --baseline-mm wide)
+cli_fit_bad(no_operand 0)
+# A readable map the fit cannot use: the JSON with its status, and the error line.
+cli_fit_bad(too_few_points 1 ${_fw}/nan.pfm)
+cli_fit_bad(plane_at_infinity 1 ${_fw}/zeros.pfm)
+cli_fit_bad(too_few_points_ransac 1 ${_fw}/nan.pfm --ransac)
+
+# ---- render: synthetic raw frames and truth (cmd_render.cpp)
+cli_run(render_arena 0 ARGS render --scene arena -o ${_w}/render_arena --width 320 --height 240 --supersample 1
+        STDOUT_LINES 1 STDERR_LINES 0)
+cli_run(render_terrain 0 ARGS render --scene terrain -o ${_w}/render_terrain --width 160 --height 120 --supersample 1
+        --pitch-deg 3 --roll-deg -4 --height-m 6 --noise 2 --gorge --obstacle --rear-error-deg 0.1 0 0
+        STDOUT_LINES 1 STDERR_LINES 0)
+set(_rb ${_w}/bad_render)
+function(cli_bad_render name)
+  cli_run(bad_render_${name} 2 ARGS render ${ARGN} STDERR_LINES 1 STDOUT_LINES 0
+          NO_FILES ${_rb}/front.png ${_rb}/rear.png ${_rb}/truth.json ${_rb}/truth_range.pfm ${_rb}/truth_disparity.pfm)
+endfunction()
+cli_bad_render(no_scene -o ${_rb})
+cli_bad_render(scene --scene moon -o ${_rb})
+cli_bad_render(no_output --scene arena)
+cli_bad_render(width --scene arena -o ${_rb} --width 10)
+cli_bad_render(height_text --scene arena -o ${_rb} --height tall)
+cli_bad_render(supersample --scene arena -o ${_rb} --supersample 0)
+cli_bad_render(arena_height --scene arena -o ${_rb} --height-m 1.5)
+cli_bad_render(arena_x --scene arena -o ${_rb} --x-m 2)
+cli_bad_render(terrain_height --scene terrain -o ${_rb} --height-m -1)
+cli_bad_render(pitch --scene terrain -o ${_rb} --pitch-deg 90)
+cli_bad_render(noise --scene arena -o ${_rb} --noise -1)
+cli_bad_render(baseline --scene arena -o ${_rb} --baseline-m 0)
+cli_bad_render(rear_error --scene arena -o ${_rb} --rear-error-deg 1 2)
+cli_bad_render(gorge_in_arena --scene arena -o ${_rb} --gorge)
+cli_bad_render(seed --scene arena -o ${_rb} --seed -3)
