@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/scratch_dir.hpp"
+
 #include <Eigen/Geometry>
 
 #include <cmath>
@@ -223,25 +225,9 @@ std::string slurp(const std::string& p) {
   return ss.str();
 }
 
-class Calibration : public ::testing::Test {
+class Calibration : public beeline_test::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) /
-           ("beeline_calibration_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-            "_" + std::to_string(reinterpret_cast<std::uintptr_t>(this)));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string path(const char* name) const { return (dir_ / name).string(); }
-  std::string write(const char* name, const std::string& text) const {
-    const std::string p = path(name);
-    std::ofstream f(p, std::ios::binary);
-    f << text;
-    EXPECT_TRUE(f.good());
-    return p;
-  }
-  fs::path dir_;
+  std::string write(const char* name, const std::string& text) const { return write_raw(name, text); }
 };
 
 void expect_model(const CameraCalibration& c, const ToolCamera& t, int w, int h) {

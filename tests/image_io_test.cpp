@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/scratch_dir.hpp"
+
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -16,25 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 using beeline::io::load_grey;
 
-class ImageIo : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) /
-           ("beeline_image_io_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(reinterpret_cast<std::uintptr_t>(this)));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string path(const char* name) const { return (dir_ / name).string(); }
-  void write_raw(const char* name, const std::string& bytes) const {
-    std::FILE* f = std::fopen(path(name).c_str(), "wb");
-    ASSERT_NE(f, nullptr);
-    std::fwrite(bytes.data(), 1, bytes.size(), f);
-    std::fclose(f);
-  }
-  fs::path dir_;
-};
+class ImageIo : public beeline_test::ScratchDirTest {};
 
 TEST_F(ImageIo, PngGreyRoundTripWithStride) {
   const int w = 13, h = 7, stride = 16;

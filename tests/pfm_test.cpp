@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/scratch_dir.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -19,37 +21,7 @@ namespace fs = std::filesystem;
 using beeline::io::read_pfm;
 using beeline::io::write_pfm;
 
-// A fresh folder per test (ctest runs tests in parallel processes).
-class Pfm : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) /
-           ("beeline_pfm_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(reinterpret_cast<std::uintptr_t>(this)));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string path(const char* name) const { return (dir_ / name).string(); }
-  void write_raw(const char* name, const std::string& bytes) const {
-    std::FILE* f = std::fopen(path(name).c_str(), "wb");
-    ASSERT_NE(f, nullptr);
-    std::fwrite(bytes.data(), 1, bytes.size(), f);
-    std::fclose(f);
-  }
-  std::string read_raw(const char* name) const {
-    std::string s;
-    std::FILE* f = std::fopen(path(name).c_str(), "rb");
-    if (!f) return s;
-    char buf[4096];
-    std::size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
-    std::fclose(f);
-    return s;
-  }
-  std::size_t files() const { return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir_), {})); }
-  fs::path dir_;
-};
+class Pfm : public beeline_test::ScratchDirTest {};
 
 std::string le_float(float v) {
   std::uint32_t b;
