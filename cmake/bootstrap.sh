@@ -4,8 +4,8 @@
 #   sh cmake/bootstrap.sh          the build, the tests and the CLI
 #   sh cmake/bootstrap.sh bench    also Google Benchmark
 set -eu
-packages="cmake make g++ clang libeigen3-dev libgtest-dev libgmock-dev libcli11-dev libstb-dev pkg-config libopencv-dev libyaml-cpp-dev nlohmann-json3-dev libtinyxml2-dev"
-[ "${1:-}" = bench ] && packages="$packages libbenchmark-dev valgrind libnlopt-cxx-dev"
+packages="cmake make g++ clang libeigen3-dev libgtest-dev libgmock-dev libcli11-dev libstb-dev pkg-config libopencv-dev libyaml-cpp-dev nlohmann-json3-dev libtinyxml2-dev gnuplot-nox libnlopt-cxx-dev"
+[ "${1:-}" = bench ] && packages="$packages libbenchmark-dev valgrind"
 missing=""
 for p in $packages; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing="$missing $p"

@@ -4,6 +4,7 @@
 //   beeline synth-pair DIR [options]                a textured pair with a known shift
 //   beeline fit DISP.pfm [options]                  roll, pitch, height and clearance as JSON (cmd_fit.cpp)
 //   beeline render --scene arena|terrain -o DIR     synthetic raw frames and truth (cmd_render.cpp)
+//   beeline calibrate-stereo FRONT REAR --rig RIG.yaml -o RIG.yaml   rear camera correction (cmd_calibrate.cpp)
 //
 // Every error prints one line on stderr and exits with status 2; outputs are
 // written only once everything has succeeded, each one atomically, so a
@@ -31,6 +32,8 @@
 #include "beeline/io/pfm.hpp"
 #include "beeline/sim/texture.hpp"
 #include "beeline/stereo/sad.hpp"
+#include "cmd_calibrate.hpp"
+#include "cmd_demo.hpp"
 #include "cmd_fit.hpp"
 #include "cmd_render.hpp"
 
@@ -350,6 +353,10 @@ int main(int argc, char** argv) {
   beeline_cli::FitOptions fit;
   beeline_cli::add_fit(app, fit);
   beeline_cli::add_render(app);
+  beeline_cli::add_demo(app);
+#if BEELINE_HAVE_CALIBRATE
+  beeline_cli::add_calibrate(app);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -365,5 +372,9 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("match")) return run_match(match);
   if (app.got_subcommand("fit")) return beeline_cli::run_fit(fit);
   if (app.got_subcommand("render")) return beeline_cli::run_render();
+  if (app.got_subcommand("demo")) return beeline_cli::run_demo();
+#if BEELINE_HAVE_CALIBRATE
+  if (app.got_subcommand("calibrate-stereo")) return beeline_cli::run_calibrate();
+#endif
   return run_synth(synth);
 }

@@ -190,3 +190,103 @@ cli_bad_render(baseline --scene arena -o ${_rb} --baseline-m 0)
 cli_bad_render(rear_error --scene arena -o ${_rb} --rear-error-deg 1 2)
 cli_bad_render(gorge_in_arena --scene arena -o ${_rb} --gorge)
 cli_bad_render(seed --scene arena -o ${_rb} --seed -3)
+
+# ---- beeline demo: a short flight (1 s at 20 Hz), its CSV, plots and summary, and the bad options
+add_test(NAME cli_demo_short COMMAND ${CMAKE_COMMAND} -DCLI=${_cli} -DDIR=${_w}/demo
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_demo.cmake)
+set_tests_properties(cli_demo_short PROPERTIES TIMEOUT 120)
+set(_bad_demo ${_w}/bad_demo)
+function(cli_bad_demo name)
+  cli_run(bad_demo_${name} 2 ARGS demo -o ${_bad_demo} ${ARGN} STDERR_LINES 1 STDOUT_LINES 0
+          NO_FILES ${_bad_demo}/demo.csv ${_bad_demo}/summary.md)
+endfunction()
+cli_bad_demo(seconds_zero --seconds 0)
+cli_bad_demo(seconds_text --seconds ten)
+cli_bad_demo(seconds_nan --seconds nan)
+cli_bad_demo(rate_zero --rate 0)
+cli_bad_demo(rate_high --rate 1000)
+cli_bad_demo(raw_width_small --raw-width 10)
+cli_bad_demo(raw_height_large --raw-height 5000)
+cli_bad_demo(seed_negative --seed -1)
+cli_bad_demo(threads_zero --threads 0)
+cli_bad_demo(noise_negative --noise -1)
+cli_bad_demo(r_max_large --r-max 9)
+cli_bad_demo(texture_negative --texture -5)
+cli_bad_demo(unknown_option --bogus)
+cli_run(bad_demo_output_is_a_file 2 ARGS demo -o ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt STDERR_LINES 1 STDOUT_LINES 0)
+
+# ---- calibrate-stereo (cmd_calibrate.cpp): a known rear misalignment recovered from rendered frames of a
+# distant scene, and the bad inputs. The frames: terrain 10 m below with a 1 mm baseline, i.e. parallax
+# b / rho <= 1e-4 rad, the same as a 0.2 m baseline 2 km up (the scenes are scale-free but for the baseline).
+get_target_property(_cli_defs beeline_cli COMPILE_DEFINITIONS)
+if(NOT "BEELINE_HAVE_CALIBRATE=1" IN_LIST _cli_defs OR NOT BEELINE_HAVE_CALIBRATION_IO)
+  message(STATUS "beeline tests: calibrate-stereo not built (NLopt missing), its tests are not registered")
+  return()
+endif()
+add_executable(beeline_rig_rotation_check rig_rotation_check.cpp)
+target_link_libraries(beeline_rig_rotation_check PRIVATE beeline::beeline ${NLOPT_LIBRARIES} yaml-cpp
+                      nlohmann_json::nlohmann_json tinyxml2::tinyxml2)
+target_compile_options(beeline_rig_rotation_check PRIVATE ${BEELINE_WARNINGS})
+set(_cw ${_w}/calib)
+file(MAKE_DIRECTORY ${_cw})
+# The rig of the rendered frames: sim::default_fisheye(320, 240), f = 75 px, centre (159.5, 119.5).
+file(WRITE ${_cw}/rig.yaml "cam0:
+  camera_model: pinhole
+  distortion_model: equidistant
+  intrinsics: [75.0, 75.0, 159.5, 119.5]
+  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]
+  resolution: [320, 240]
+cam1:
+  camera_model: pinhole
+  distortion_model: equidistant
+  intrinsics: [75.0, 75.0, 159.5, 119.5]
+  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]
+  resolution: [320, 240]
+  T_cn_cnm1:
+  - [1.0, 0.0, 0.0, 0.0]
+  - [0.0, 1.0, 0.0, 0.0]
+  - [0.0, 0.0, 1.0, 0.2]
+  - [0.0, 0.0, 0.0, 1.0]
+")
+cli_run(calib_frames 0 ARGS render --scene terrain -o ${_cw}/frames --width 320 --height 240 --supersample 1
+        --height-m 10 --baseline-m 0.001 --roll-deg 2 --rear-error-deg 0.6 -0.9 1.2
+        STDOUT_LINES 1 STDERR_LINES 0 SETUP cli_calib_frames)
+cli_run(calibrate_stereo 0 ARGS calibrate-stereo ${_cw}/frames/front.png ${_cw}/frames/rear.png --rig ${_cw}/rig.yaml
+        -o ${_cw}/refined.yaml STDOUT_LINES 1 REQUIRES cli_calib_frames SETUP cli_calib_refined)
+add_test(NAME cli_calibrate_stereo_recovers COMMAND beeline_rig_rotation_check ${_cw}/refined.yaml 0.6 -0.9 1.2 0.1)
+set_tests_properties(cli_calibrate_stereo_recovers PROPERTIES FIXTURES_REQUIRED cli_calib_refined)
+# A second run from the refined rig, in place: it stays put (and is quiet).
+cli_run(calibrate_stereo_refined_in_place 0 ARGS calibrate-stereo ${_cw}/frames/front.png ${_cw}/frames/rear.png
+        --rig ${_cw}/refined.yaml -o ${_cw}/refined.yaml --quiet STDOUT_LINES 1 STDERR_LINES 0
+        REQUIRES cli_calib_refined SETUP cli_calib_in_place)
+add_test(NAME cli_calibrate_stereo_in_place_recovers
+         COMMAND beeline_rig_rotation_check ${_cw}/refined.yaml 0.6 -0.9 1.2 0.1)
+set_tests_properties(cli_calibrate_stereo_in_place_recovers PROPERTIES FIXTURES_REQUIRED cli_calib_in_place)
+cli_run(calibrate_stereo_help 0 ARGS calibrate-stereo --help)
+set(_cf ${_cw}/frames/front.png)
+set(_cr ${_cw}/frames/rear.png)
+set(_co ${_cw}/bad.yaml)
+function(cli_bad_calib name)
+  cli_run(bad_calib_${name} 2 ARGS calibrate-stereo ${ARGN} STDERR_LINES 1 STDOUT_LINES 0 NO_FILES ${_co}
+          REQUIRES cli_calib_frames)
+endfunction()
+cli_bad_calib(no_rig ${_cf} ${_cr} -o ${_co})
+cli_bad_calib(no_output ${_cf} ${_cr} --rig ${_cw}/rig.yaml)
+cli_bad_calib(missing_operand ${_cf} --rig ${_cw}/rig.yaml -o ${_co})
+cli_bad_calib(rig_missing ${_cf} ${_cr} --rig ${_cw}/none.yaml -o ${_co})
+cli_bad_calib(rig_not_yaml ${_cf} ${_cr} --rig ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt -o ${_co})
+cli_bad_calib(front_missing ${_cw}/none.png ${_cr} --rig ${_cw}/rig.yaml -o ${_co})
+cli_bad_calib(rear_not_an_image ${_cf} ${_cw}/rig.yaml --rig ${_cw}/rig.yaml -o ${_co})
+# The reference rig is 1280 x 960, the frames 320 x 240: check_frame_sizes names cam0.resolution.
+cli_bad_calib(frame_sizes ${_cf} ${_cr} --rig ${PROJECT_SOURCE_DIR}/examples/rigs/reference.yaml -o ${_co})
+cli_bad_calib(bound_zero ${_cf} ${_cr} --rig ${_cw}/rig.yaml -o ${_co} --bound-deg 0)
+cli_bad_calib(bound_large ${_cf} ${_cr} --rig ${_cw}/rig.yaml -o ${_co} --bound-deg 90)
+cli_bad_calib(levels_zero ${_cf} ${_cr} --rig ${_cw}/rig.yaml -o ${_co} --levels 0)
+cli_bad_calib(grid_scale ${_cf} ${_cr} --rig ${_cw}/rig.yaml -o ${_co} --grid-scale 9)
+cli_bad_calib(max_evaluations ${_cf} ${_cr} --rig ${_cw}/rig.yaml -o ${_co} --max-evaluations 5)
+cli_bad_calib(unknown_option ${_cf} ${_cr} --rig ${_cw}/rig.yaml -o ${_co} --bogus)
+cli_bad_calib(output_folder_missing ${_cf} ${_cr} --rig ${_cw}/rig.yaml -o ${_cw}/none/out.yaml --quiet)
+# A failed run leaves an existing output as it was.
+cli_run(bad_calib_keeps_old_output 2 ARGS calibrate-stereo ${_cf} ${_cr}
+        --rig ${PROJECT_SOURCE_DIR}/examples/rigs/reference.yaml -o ${_cw}/rig.yaml
+        STDERR_LINES 1 STDOUT_LINES 0 KEEP_FILES ${_cw}/rig.yaml REQUIRES cli_calib_frames)

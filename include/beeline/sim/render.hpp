@@ -36,6 +36,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Core>
@@ -146,6 +147,11 @@ struct RenderOptions {
   double blur_sigma_px = 0.0;  // Gaussian blur of the raw frame, 0: none
   double noise_sigma = 0.0;    // Gaussian sensor noise, grey levels, 0: none
   std::uint64_t noise_seed = 1;
+  int threads = 1;  // rows of the frame split over this many std::threads (1: the calling thread only)
+  // Optional: one byte per raw pixel (row-major, the camera's raw size);
+  // pixels marked 0 are not cast and stay black (e.g. those no remap tap
+  // reads). nullptr: every pixel.
+  const std::uint8_t* mask = nullptr;
 };
 
 namespace render_detail {
@@ -225,23 +231,57 @@ inline bool render_camera(const Scene& scene, const RenderPose& pose, const Rema
   const std::size_t n2 = static_cast<std::size_t>(bundle.samples) * static_cast<std::size_t>(bundle.samples);
   const double inv_n2 = 1.0 / static_cast<double>(n2);
   std::vector<double> img(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-  const float* ray = bundle.rays.data();
-  for (std::size_t pix = 0; pix < img.size(); ++pix) {
-    const double spread = bundle.spread[pix];
-    double sum = 0.0;
-    for (std::size_t s = 0; s < n2; ++s, ray += 3) {
-      if (std::isnan(ray[0])) continue;
-      const Vec3 d = m * Vec3{ray[0], ray[1], ray[2]};
-      Hit hit;
-      if (scene.intersect(o, d, hit)) sum += scene.radiance(hit, d, spread);
+  // Pixels [p0, p1): independent of each other (the scene is read-only), so
+  // bands of rows can be rendered on separate threads.
+  const auto band = [&](std::size_t p0, std::size_t p1) {
+    const float* ray = bundle.rays.data() + p0 * n2 * 3;
+    for (std::size_t pix = p0; pix < p1; ++pix) {
+      if (opt.mask != nullptr && opt.mask[pix] == 0) {
+        img[pix] = 0.0;
+        ray += n2 * 3;
+        continue;
+      }
+      const double spread = bundle.spread[pix];
+      double sum = 0.0;
+      for (std::size_t s = 0; s < n2; ++s, ray += 3) {
+        if (std::isnan(ray[0])) continue;
+        const Vec3 d = m * Vec3{ray[0], ray[1], ray[2]};
+        Hit hit;
+        if (scene.intersect(o, d, hit)) sum += scene.radiance(hit, d, spread);
+      }
+      img[pix] = gain * sum * inv_n2;
     }
-    img[pix] = gain * sum * inv_n2;
+  };
+  const int threads = std::clamp(opt.threads, 1, std::max(1, h));
+  if (threads == 1) {
+    band(0, img.size());
+  } else {
+    // Interleaved bands of 8 rows, so that sky and ground rows share out evenly.
+    const int rows_per_band = 8;
+    const int bands = (h + rows_per_band - 1) / rows_per_band;
+    const auto worker = [&](int first) {
+      for (int b = first; b < bands; b += threads) {
+        const int r0 = b * rows_per_band, r1 = std::min(h, r0 + rows_per_band);
+        band(static_cast<std::size_t>(r0) * static_cast<std::size_t>(w), static_cast<std::size_t>(r1) * static_cast<std::size_t>(w));
+      }
+    };
+    std::vector<std::thread> pool;
+    pool.reserve(static_cast<std::size_t>(threads - 1));
+    for (int t = 1; t < threads; ++t) pool.emplace_back(worker, t);
+    worker(0);
+    for (std::thread& th : pool) th.join();
   }
   if (opt.blur_sigma_px > 0.0) render_detail::gaussian_blur(img, w, h, opt.blur_sigma_px);
   out.resize(img.size());
   if (opt.noise_sigma > 0.0) {
     render_detail::Gaussian g(opt.noise_seed * 0x9E3779B97F4A7C15ull + noise_stream);
-    for (std::size_t i = 0; i < img.size(); ++i) out[i] = texture_pixel(img[i] + opt.noise_sigma * g.next());
+    for (std::size_t i = 0; i < img.size(); ++i) {
+      if (opt.mask != nullptr && opt.mask[i] == 0) {
+        out[i] = 0;  // not rendered: no noise drawn either
+        continue;
+      }
+      out[i] = texture_pixel(img[i] + opt.noise_sigma * g.next());
+    }
   } else {
     for (std::size_t i = 0; i < img.size(); ++i) out[i] = texture_pixel(img[i]);
   }

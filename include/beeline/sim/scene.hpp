@@ -450,6 +450,10 @@ struct TerrainParams {
   double ridge_width_m = 15.0;
   bool gorge = false;
   double gorge_half_width_m = 12.0;
+  // The walls stand only for gorge_x_start_m <= x <= gorge_x_end_m (open
+  // ends; the default: along the whole track).
+  double gorge_x_start_m = -std::numeric_limits<double>::infinity();
+  double gorge_x_end_m = std::numeric_limits<double>::infinity();
   bool obstacle = false;
   double obstacle_x_m = 20.0;
   double obstacle_y_m = 3.0;
@@ -482,6 +486,41 @@ class TerrainScene final : public Scene {
 
   const TerrainParams& params() const noexcept { return p_; }
   std::string name() const override { return "terrain"; }
+  bool in_gorge(double x) const noexcept { return p_.gorge && x >= p_.gorge_x_start_m && x <= p_.gorge_x_end_m; }
+
+  // Optional speed-up for rendering many frames over one area: tabulates the
+  // elevation on a grid (spacing_m) over [x0, x1] x [y0, y1] once; the ray
+  // march then interpolates it bilinearly there (elsewhere it evaluates e
+  // exactly), and the hit is still refined by Newton on the exact e, so hits
+  // stay on the exact surface. The march's safety margin grows by the
+  // interpolation's error bound. Returns false (no cache) for a bad grid.
+  bool cache_elevation(double x0, double x1, double y0, double y1, double spacing_m) {
+    grid_.clear();
+    march_tol_ = 1e-4;
+    if (!(x1 > x0) || !(y1 > y0) || !(spacing_m > 0.0)) return false;
+    const double nxd = std::ceil((x1 - x0) / spacing_m) + 1.0, nyd = std::ceil((y1 - y0) / spacing_m) + 1.0;
+    if (nxd * nyd > 64e6) return false;
+    gnx_ = static_cast<int>(nxd);
+    gny_ = static_cast<int>(nyd);
+    gx0_ = x0;
+    gy0_ = y0;
+    ginv_ = 1.0 / spacing_m;
+    grid_.resize(static_cast<std::size_t>(gnx_) * static_cast<std::size_t>(gny_));
+    for (int j = 0; j < gny_; ++j)
+      for (int i = 0; i < gnx_; ++i)
+        grid_[static_cast<std::size_t>(j) * static_cast<std::size_t>(gnx_) + static_cast<std::size_t>(i)] =
+            static_cast<float>(elevation(x0 + i * spacing_m, y0 + j * spacing_m));
+    // Bilinear error <= h^2 / 8 (|e_xx| + |e_yy|) plus 2 h^2 / 8 |e_xy|, with
+    // the second derivatives bounded by sum A k^2 and the ridge's A 4 / w^2.
+    double curv = 0.0;
+    for (const Wave& w : waves_) curv += std::fabs(w.a) * (w.kx * w.kx + w.ky * w.ky);
+    if (p_.ridge_width_m > 0) curv += std::fabs(p_.ridge_height_m) * 1.3 * 6.0 / (p_.ridge_width_m * p_.ridge_width_m);
+    grid_margin_ = 2.0 * spacing_m * spacing_m / 8.0 * curv + 1e-6;
+    // The march only brackets the hit; Newton on the exact e (quadratic from
+    // a centimetre above a surface curving over metres) does the rest.
+    march_tol_ = 1e-2;
+    return true;
+  }
   double lipschitz() const noexcept { return lipschitz_; }
 
   // Elevation (m, up) and its gradient.
@@ -514,7 +553,7 @@ class TerrainScene final : public Scene {
   bool origin(const RenderPose& pose, Vec3& o) const noexcept override {
     o = {pose.x_m, pose.y_m, -(elevation(pose.x_m, pose.y_m) + pose.height_m)};
     if (!(pose.height_m > 0.0)) return false;
-    if (p_.gorge && !(std::fabs(pose.y_m) < p_.gorge_half_width_m)) return false;
+    if (in_gorge(pose.x_m) && !(std::fabs(pose.y_m) < p_.gorge_half_width_m)) return false;
     if (p_.obstacle) {
       const double dx = pose.x_m - p_.obstacle_x_m, dy = pose.y_m - p_.obstacle_y_m;
       if (dx * dx + dy * dy <= p_.obstacle_radius_m * p_.obstacle_radius_m && -o.z <= obstacle_top_elevation())
@@ -528,7 +567,8 @@ class TerrainScene final : public Scene {
     Hit best;
     if (p_.gorge && d.y != 0.0) {
       const double t = ((d.y > 0 ? p_.gorge_half_width_m : -p_.gorge_half_width_m) - o.y) / d.y;
-      if (t > 0.0 && t < t_end) {
+      const double xw = o.x + t * d.x;
+      if (t > 0.0 && t < t_end && xw >= p_.gorge_x_start_m && xw <= p_.gorge_x_end_m) {
         best = {t, gorge_wall, o + t * d, {0, 1, 0}};
         t_end = t;
       }
@@ -600,30 +640,46 @@ class TerrainScene final : public Scene {
   double clearance(const Vec3& o, const Vec3& d, double t) const noexcept {
     return -(o.z + t * d.z) - elevation(o.x + t * d.x, o.y + t * d.y);
   }
+  // The same from the elevation cache where it covers the point (less the
+  // cache's error bound, so that it never says "above" where the exact
+  // surface is crossed); exact elsewhere.
+  double march_clearance(const Vec3& o, const Vec3& d, double t) const noexcept {
+    if (grid_.empty()) return clearance(o, d, t);
+    const double x = o.x + t * d.x, y = o.y + t * d.y;
+    const double gx = (x - gx0_) * ginv_, gy = (y - gy0_) * ginv_;
+    if (!(gx >= 0.0) || !(gy >= 0.0) || gx >= gnx_ - 1 || gy >= gny_ - 1) return clearance(o, d, t);
+    const int i = static_cast<int>(gx), j = static_cast<int>(gy);
+    const double fx = gx - i, fy = gy - j;
+    const float* r0 = grid_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(gnx_) + static_cast<std::size_t>(i);
+    const float* r1 = r0 + gnx_;
+    const double top = r0[0] + fx * (r0[1] - r0[0]);
+    const double bottom = r1[0] + fx * (r1[1] - r1[0]);
+    return -(o.z + t * d.z) - (top + fy * (bottom - top)) - grid_margin_;
+  }
 
   bool march_ground(const Vec3& o, const Vec3& d, double t_end, double& t_hit) const noexcept {
     const double dh = std::hypot(d.x, d.y);
     // g(t) falls at most at rate d.z + L |d_h|.
     const double rate = d.z + lipschitz_ * dh;
     double t = 0.0;
-    double g = clearance(o, d, t);
+    double g = march_clearance(o, d, t);
     if (!(g > 0.0)) return false;
     if (!(rate > 0.0)) return false;
     for (int it = 0; it < 4000; ++it) {
       // Above every hill and climbing: no hit.
       if (d.z <= 0.0 && -(o.z + t * d.z) > max_elevation_) return false;
-      if (g < 1e-4) break;
+      if (g < march_tol_) break;
       // The safe step, but at least min_step_fraction of the distance so
       // that grazing rays do not creep; a step that lands below the ground
       // is bisected back to the crossing.
       const double t_next = t + std::max(g / rate, min_step_fraction * t);
       if (t_next > t_end) {
         // The last stretch up to the range limit, in case it crosses.
-        if (clearance(o, d, t_end) >= 0.0) return false;
+        if (march_clearance(o, d, t_end) >= 0.0) return false;
         bisect(o, d, t, t_end, g);
         break;
       }
-      const double g_next = clearance(o, d, t_next);
+      const double g_next = march_clearance(o, d, t_next);
       if (g_next < 0.0) {
         bisect(o, d, t, t_next, g);
         break;
@@ -631,7 +687,8 @@ class TerrainScene final : public Scene {
       t = t_next;
       g = g_next;
     }
-    // Newton on g(t) = 0 from just above the surface.
+    // Newton on g(t) = 0 from just above the surface (the exact e).
+    if (!grid_.empty()) g = clearance(o, d, t);
     for (int it = 0; it < 20; ++it) {
       const Vec3 p = o + t * d;
       double ex = 0, ey = 0;
@@ -641,19 +698,21 @@ class TerrainScene final : public Scene {
       const double step = -g / slope;
       t += step;
       g = clearance(o, d, t);
-      if (std::fabs(step) < 1e-12 * (1.0 + t)) break;
+      // To 1e-12 relative; with the elevation cache (many frames) to 1 um.
+      if (std::fabs(step) < (grid_.empty() ? 1e-12 * (1.0 + t) : 1e-6)) break;
     }
     if (!(t > 0.0) || t > t_end) return false;
     t_hit = t;
     return true;
   }
 
-  // Shrinks [lo, hi] (g(lo) > 0 > g(hi)) to 1e-4 m, leaving lo and its g.
+  // Shrinks [lo, hi] (g(lo) > 0 > g(hi)) to march_tol_ (1e-4 m; 1 cm with the
+  // elevation cache), leaving lo and its g.
   void bisect(const Vec3& o, const Vec3& d, double& lo, double hi, double& g_lo) const noexcept {
     const double dn = norm(d);
-    for (int it = 0; it < 60 && (hi - lo) * dn > 1e-4; ++it) {
+    for (int it = 0; it < 60 && (hi - lo) * dn > march_tol_; ++it) {
       const double mid = 0.5 * (lo + hi);
-      const double gm = clearance(o, d, mid);
+      const double gm = march_clearance(o, d, mid);
       if (gm >= 0.0) {
         lo = mid;
         g_lo = gm;
@@ -703,6 +762,10 @@ class TerrainScene final : public Scene {
   Wave waves_[3];
   double lipschitz_ = 0.0;
   double max_elevation_ = 0.0;
+  std::vector<float> grid_;  // cached elevation, row-major (y rows), empty: none
+  int gnx_ = 0, gny_ = 0;
+  double gx0_ = 0.0, gy0_ = 0.0, ginv_ = 1.0, grid_margin_ = 0.0;
+  double march_tol_ = 1e-4;  // the march stops this close to the surface (m)
 };
 
 }  // namespace beeline::sim
