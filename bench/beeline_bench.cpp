@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -33,6 +34,20 @@ using bench::view_of;
 bench::Reference* ref = nullptr;
 bench::Matcher matcher_lr;    // static storage, as on the target (~53 kB each)
 bench::Matcher matcher_nolr;
+
+// The same matcher with each backend (stereo/sad.hpp), for the comparison in
+// one run; bench::Matcher above has the build's default backend.
+template <typename Backend>
+using MatcherWith = beeline::SadMatcher<out_w, bench::num_disp, Backend>;
+template <typename Backend>
+struct BackendMatchers {
+  MatcherWith<Backend> lr, nolr;
+};
+BackendMatchers<beeline::sad_backend::Scalar> matchers_scalar;
+#if BEELINE_HAVE_X86_BACKENDS
+BackendMatchers<beeline::sad_backend::Sse2> matchers_sse2;
+BackendMatchers<beeline::sad_backend::Avx2> matchers_avx2;
+#endif
 
 void set_bytes_counter(benchmark::State& state, const char* name, double bytes) {
   state.counters[name] = benchmark::Counter(bytes, benchmark::Counter::kDefaults, benchmark::Counter::kIs1024);
@@ -100,7 +115,8 @@ void BM_ours_scharr_s16_x2(benchmark::State& state) {
 }
 BENCHMARK(BM_ours_scharr_s16_x2)->Unit(benchmark::kMicrosecond);
 
-void match_once(bench::Matcher& m, const std::vector<std::uint8_t>& gf, const std::vector<std::uint8_t>& gr,
+template <typename M>
+void match_once(M& m, const std::vector<std::uint8_t>& gf, const std::vector<std::uint8_t>& gr,
                 std::vector<beeline::disparity_q4>& disp) {
   beeline::Status s = m.match(view_of(gf, out_w, out_h), view_of(gr, out_w, out_h),
                               beeline::ImageView<beeline::disparity_q4>(disp.data(), out_w, out_h));
@@ -122,6 +138,38 @@ void BM_ours_match_one_way(benchmark::State& state) {
   set_bytes_counter(state, "working_bytes", static_cast<double>(bench::Matcher::working_bytes));
 }
 BENCHMARK(BM_ours_match_one_way)->Unit(benchmark::kMicrosecond);
+
+// Per backend: BM_ours_match_{bidirectional,one_way}/{scalar,sse2,avx2},
+// registered in main() for the backends this CPU runs.
+template <typename Backend>
+void BM_ours_match_backend(benchmark::State& state, MatcherWith<Backend>* m) {
+  std::vector<beeline::disparity_q4> disp(static_cast<std::size_t>(out_w) * out_h);
+  for (auto _ : state) match_once(*m, ref->grad_front, ref->grad_rear, disp);
+  set_bytes_counter(state, "working_bytes", static_cast<double>(MatcherWith<Backend>::working_bytes));
+}
+
+template <typename Backend>
+void register_backend(BackendMatchers<Backend>& ms) {
+  const std::string name = beeline::to_string(Backend::target);
+  bench::require(ms.lr.configure(bench::match_params(true), out_w, out_h), "configure");
+  bench::require(ms.nolr.configure(bench::match_params(false), out_w, out_h), "configure");
+  benchmark::RegisterBenchmark(("BM_ours_match_bidirectional/" + name).c_str(), BM_ours_match_backend<Backend>, &ms.lr)
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark(("BM_ours_match_one_way/" + name).c_str(), BM_ours_match_backend<Backend>, &ms.nolr)
+      ->Unit(benchmark::kMicrosecond);
+  // Every backend must give the default backend's map, bit for bit.
+  std::vector<beeline::disparity_q4> want(static_cast<std::size_t>(out_w) * out_h), got(want.size());
+  for (bool lr : {true, false}) {
+    match_once(lr ? matcher_lr : matcher_nolr, ref->grad_front, ref->grad_rear, want);
+    match_once(lr ? ms.lr : ms.nolr, ref->grad_front, ref->grad_rear, got);
+    if (got != want) {
+      std::fprintf(stderr, "backend %s differs from the default backend\n", name.c_str());
+      std::exit(1);
+    }
+  }
+  std::printf("backend %s: registered, bit-exact with the default backend (%s)\n", name.c_str(),
+              beeline::to_string(bench::Matcher::backend::target));
+}
 
 // The whole frame so far: remap x2 (multi-tap default) + scharr_u8 x2 + bidirectional match.
 void BM_ours_frame(benchmark::State& state) {
@@ -440,6 +488,12 @@ int main(int argc, char** argv) {
   cvp = &peer;
 #endif
   report_setup();
+  register_backend(matchers_scalar);
+#if BEELINE_HAVE_X86_BACKENDS
+  if (__builtin_cpu_supports("sse2")) register_backend(matchers_sse2);
+  if (__builtin_cpu_supports("avx2")) register_backend(matchers_avx2);
+#endif
+  std::fflush(stdout);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -11,7 +11,8 @@
 // (inclusive Ir of each stage / N = instructions per frame), or total Ir of
 // N = 11 minus N = 1, divided by 10. Stages: remap x2 (multi-tap default, or
 // single-tap with the argument "single"), scharr_u8 x2, match (bidirectional,
-// or one-way with "oneway").
+// or one-way with "oneway"; the build's default backend, or the one named by
+// the argument "scalar", "sse2" or "avx2").
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -21,9 +22,27 @@
 
 namespace {
 
-bench::Matcher matcher;
 std::vector<std::uint8_t> f, r, gf, gr;
 std::vector<beeline::disparity_q4> disp;
+
+// One matcher per backend (stereo/sad.hpp); the match stage runs the chosen one.
+template <typename Backend>
+beeline::SadMatcher<bench::out_w, bench::num_disp, Backend> matcher_with;
+
+template <typename Backend>
+int match_with() {
+  using bench::view_of;
+  return static_cast<int>(matcher_with<Backend>.match(
+      view_of(gf, bench::out_w, bench::out_h), view_of(gr, bench::out_w, bench::out_h),
+      beeline::ImageView<beeline::disparity_q4>(disp.data(), bench::out_w, bench::out_h)));
+}
+
+template <typename Backend>
+beeline::Status configure_with(bool lr) {
+  return matcher_with<Backend>.configure(bench::match_params(lr), bench::out_w, bench::out_h);
+}
+
+int (*match_chosen)() = match_with<bench::Matcher::backend>;
 
 }  // namespace
 
@@ -43,23 +62,22 @@ __attribute__((noinline)) int beeline_stage_scharr() {
   return static_cast<int>(s1) | static_cast<int>(s2);
 }
 
-__attribute__((noinline)) int beeline_stage_match() {
-  using bench::view_of;
-  return static_cast<int>(matcher.match(view_of(gf, bench::out_w, bench::out_h), view_of(gr, bench::out_w, bench::out_h),
-                                        beeline::ImageView<beeline::disparity_q4>(disp.data(), bench::out_w, bench::out_h)));
-}
+__attribute__((noinline)) int beeline_stage_match() { return match_chosen(); }
 
 }  // extern "C"
 
 int main(int argc, char** argv) {
   const int n = argc > 1 ? std::atoi(argv[1]) : 1;
   bool single = false, oneway = false;
+  const char* backend = beeline::to_string(bench::Matcher::backend::target);
   for (int i = 2; i < argc; ++i) {
     if (std::strcmp(argv[i], "single") == 0) single = true;
     if (std::strcmp(argv[i], "oneway") == 0) oneway = true;
+    if (std::strcmp(argv[i], "scalar") == 0 || std::strcmp(argv[i], "sse2") == 0 || std::strcmp(argv[i], "avx2") == 0)
+      backend = argv[i];
   }
   if (n < 0) {
-    std::fprintf(stderr, "usage: %s N [single] [oneway]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s N [single] [oneway] [scalar|sse2|avx2]\n", argv[0]);
     return 1;
   }
   static bench::Reference ref;
@@ -69,7 +87,21 @@ int main(int argc, char** argv) {
   gf.assign(px, 0);
   gr.assign(px, 0);
   disp.assign(px, 0);
-  bench::require(matcher.configure(bench::match_params(!oneway), bench::out_w, bench::out_h), "configure");
+  if (std::strcmp(backend, "scalar") == 0) {
+    match_chosen = match_with<beeline::sad_backend::Scalar>;
+    bench::require(configure_with<beeline::sad_backend::Scalar>(!oneway), "configure");
+#if BEELINE_HAVE_X86_BACKENDS
+  } else if (std::strcmp(backend, "sse2") == 0) {
+    match_chosen = match_with<beeline::sad_backend::Sse2>;
+    bench::require(configure_with<beeline::sad_backend::Sse2>(!oneway), "configure");
+  } else if (std::strcmp(backend, "avx2") == 0 && __builtin_cpu_supports("avx2")) {
+    match_chosen = match_with<beeline::sad_backend::Avx2>;
+    bench::require(configure_with<beeline::sad_backend::Avx2>(!oneway), "configure");
+#endif
+  } else {
+    std::fprintf(stderr, "backend %s not available here\n", backend);
+    return 1;
+  }
   const beeline::RemapTableView& t = single ? ref.table_single.view : ref.table_multi.view;
   int status = 0;
   for (int i = 0; i < n; ++i) {
@@ -79,7 +111,7 @@ int main(int argc, char** argv) {
   }
   long valid = 0;
   for (beeline::disparity_q4 d : disp) valid += d >= 0;
-  std::printf("frames %d, table %s (%u taps), match %s: %ld valid disparities, status %d\n", n,
-              single ? "single-tap" : "multi-tap", t.num_taps(), oneway ? "one-way" : "bidirectional", valid, status);
+  std::printf("frames %d, table %s (%u taps), match %s (%s backend): %ld valid disparities, status %d\n", n,
+              single ? "single-tap" : "multi-tap", t.num_taps(), oneway ? "one-way" : "bidirectional", backend, valid, status);
   return status == 0 ? 0 : 1;
 }

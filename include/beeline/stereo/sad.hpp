@@ -4,6 +4,18 @@
 // Scalar integer code: this is the specification every SIMD backend matches
 // bit for bit.
 //
+// Backends. The loops that dominate (the column-sum update, the box sums, the
+// argmin across the disparity planes, the fold into the rear rows, and the
+// per-column decisions with their sub-pixel fit, except the uniqueness test)
+// each start with one call to the backend, `c = Backend::loop(..., 0, width)`,
+// which does the vector body and returns the column it reached; the scalar
+// loop after it, the specification, finishes the row (all of it for
+// sad_backend::Scalar, whose calls do nothing). The backend is a template
+// parameter, defaulting to the build's target (core/target.hpp): SSE2
+// (stereo/sad_sse2.hpp), AVX2 (stereo/sad_avx2.hpp), or Scalar; so
+// SadMatcher<W, D, sad_backend::Scalar> and SadMatcher<W, D, sad_backend::Avx2>
+// are distinct types that one program can hold side by side.
+//
 // Convention (geometry.md): the front pixel at (column c, row k) matches the
 // rear pixel at (c, k + d), d >= 0. The cost of disparity d at front row k is
 //   C(k, c, d) = sum over the window of |F(k + i, c + j) - R(k + i + d, c + j)|.
@@ -22,6 +34,9 @@
 #include "beeline/core/fixed_point.hpp"
 #include "beeline/core/image.hpp"
 #include "beeline/core/status.hpp"
+#include "beeline/core/target.hpp"
+#include "beeline/stereo/sad_avx2.hpp"
+#include "beeline/stereo/sad_sse2.hpp"
 
 namespace beeline {
 
@@ -59,6 +74,45 @@ inline int subpixel_q4(int c_minus, int c0, int c_plus) noexcept {
 
 }  // namespace sad_detail
 
+namespace sad_backend {
+
+// The specification alone: every vector body is empty.
+struct Scalar {
+  static constexpr Target target = Target::scalar;
+  static int accumulate_absdiff(const std::uint8_t*, const std::uint8_t*, std::uint16_t*, int c, int) noexcept {
+    return c;
+  }
+  static int slide_absdiff(const std::uint8_t*, const std::uint8_t*, const std::uint8_t*, const std::uint8_t*,
+                           std::uint16_t*, int c, int) noexcept {
+    return c;
+  }
+  static int box_sum(const std::uint16_t*, std::uint16_t*, int, int c, int) noexcept { return c; }
+  static int argmin(const std::uint16_t* const*, int, std::uint16_t*, std::uint8_t*, int c, int) noexcept { return c; }
+  static int fold(const std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint8_t*,
+                  std::uint8_t*, int, int c, int) noexcept {
+    return c;
+  }
+  static int decide_front(const std::uint16_t* const*, int, int, int, int, const std::uint8_t*, const std::uint16_t*,
+                          const std::uint16_t*, int, disparity_q4*, int c) noexcept {
+    return c;
+  }
+  static int decide_rear(int, int, int, int, const std::uint8_t*, const std::uint16_t*, const std::uint16_t*,
+                         const std::uint16_t*, std::int16_t*, int c) noexcept {
+    return c;
+  }
+};
+
+// The build's backend. NEON and DSP have none yet: scalar there.
+#if BEELINE_TARGET_AVX2
+using Default = Avx2;
+#elif BEELINE_TARGET_SSE2
+using Default = Sse2;
+#else
+using Default = Scalar;
+#endif
+
+}  // namespace sad_backend
+
 // MaxWidth and MaxDisparities fix the working memory (static arrays, no heap),
 // O(W x D) and independent of the image height and the window: the column
 // sums and the current cost row (D x W each, 16-bit), the running reverse
@@ -68,7 +122,7 @@ inline int subpixel_q4(int c_minus, int c0, int c_plus) noexcept {
 // (W = 200, D = 16): 52,600 bytes. Place the object in static memory.
 // Layouts are d-major (one contiguous row of columns per disparity), so that
 // every step vectorises across columns.
-template <int MaxWidth, int MaxDisparities>
+template <int MaxWidth, int MaxDisparities, typename Backend = sad_backend::Default>
 class SadMatcher {
   static_assert(MaxWidth >= 3, "MaxWidth must hold a window");
   static_assert(MaxDisparities >= 1 && MaxDisparities <= 64, "disparity ranges up to 64");
@@ -76,6 +130,7 @@ class SadMatcher {
  public:
   static constexpr int max_width = MaxWidth;
   static constexpr int max_disparities = MaxDisparities;
+  using backend = Backend;
   static constexpr std::size_t working_bytes =
       16 * static_cast<std::size_t>(MaxWidth) * MaxDisparities + 7 * static_cast<std::size_t>(MaxWidth);
 
@@ -177,11 +232,11 @@ class SadMatcher {
       std::uint16_t* v = plane(vsum_, d);
       const std::uint8_t* b_in = b.row(k + r + d);
       const std::uint8_t* b_out = b.row(k - r - 1 + d);
-      for (int c = 0; c < wi; ++c)
+      for (int c = Backend::slide_absdiff(f_in, b_in, f_out, b_out, v, 0, wi); c < wi; ++c)
         v[c] = static_cast<std::uint16_t>(v[c] + absdiff_u8(f_in[c], b_in[c]) - absdiff_u8(f_out[c], b_out[c]));
     }
     if (texture) {
-      for (int c = 0; c < wi; ++c)
+      for (int c = Backend::slide_absdiff(f_in, nullptr, f_out, nullptr, tex_col_, 0, wi); c < wi; ++c)
         tex_col_[c] = static_cast<std::uint16_t>(tex_col_[c] + absdiff_u8(f_in[c], 128) - absdiff_u8(f_out[c], 128));
     }
   }
@@ -191,7 +246,7 @@ class SadMatcher {
   }
   // v += |a - b| (b == nullptr: |a - 128|, the texture measure).
   static void accumulate_absdiff(const std::uint8_t* a, const std::uint8_t* b, std::uint16_t* v, int wi) noexcept {
-    for (int c = 0; c < wi; ++c)
+    for (int c = Backend::accumulate_absdiff(a, b, v, 0, wi); c < wi; ++c)
       v[c] = static_cast<std::uint16_t>(v[c] + absdiff_u8(a[c], b ? b[c] : static_cast<std::uint8_t>(128)));
   }
 
@@ -219,10 +274,11 @@ class SadMatcher {
     for (int c = wi - r; c < wi; ++c) out[c] = sad_detail::cost_none;
     const int n = wi - 2 * r;
     std::uint16_t* o = out + r;
-    for (int c = 0; c < n; ++c) o[c] = in[c];
+    const int c0 = Backend::box_sum(in, o, 2 * r + 1, 0, n);
+    for (int c = c0; c < n; ++c) o[c] = in[c];
     for (int j = 1; j <= 2 * r; ++j) {
       const std::uint16_t* src = in + j;
-      for (int c = 0; c < n; ++c) o[c] = static_cast<std::uint16_t>(o[c] + src[c]);
+      for (int c = c0; c < n; ++c) o[c] = static_cast<std::uint16_t>(o[c] + src[c]);
     }
   }
 
@@ -230,10 +286,11 @@ class SadMatcher {
   // lowest cost and its d (the lowest d on ties) for every column.
   void argmin_planes(const std::uint16_t* const* planes, int count) noexcept {
     const int wi = width_;
-    for (int c = 0; c < wi; ++c) best_cost_[c] = planes[0][c], best_d_[c] = 0;
+    const int c0 = Backend::argmin(planes, count, best_cost_, best_d_, 0, wi);
+    for (int c = c0; c < wi; ++c) best_cost_[c] = planes[0][c], best_d_[c] = 0;
     for (int d = 1; d < count; ++d) {
       const std::uint16_t* p = planes[d];
-      for (int c = 0; c < wi; ++c) {
+      for (int c = c0; c < wi; ++c) {
         const bool lower = p[c] < best_cost_[c];
         best_cost_[c] = lower ? p[c] : best_cost_[c];
         best_d_[c] = lower ? static_cast<std::uint8_t>(d) : best_d_[c];
@@ -251,7 +308,12 @@ class SadMatcher {
     const std::uint16_t* planes[64];
     for (int d = 0; d < nd; ++d) planes[d] = plane(cost, d);
     argmin_planes(planes, nd);
-    for (int c = 0; c < wi; ++c) {
+    // The backend decides without the uniqueness test only.
+    const int c_start = uniq > 0 ? 0
+                                 : Backend::decide_front(planes, nd, n, r, wi, best_d_, best_cost_,
+                                                         params_.texture_threshold > 0 ? tex_row_ : nullptr,
+                                                         params_.texture_threshold, out, 0);
+    for (int c = c_start; c < wi; ++c) {
       if (c < r || c > wi - 1 - r) {
         out[c] = disparity_border;
         continue;
@@ -314,7 +376,7 @@ class SadMatcher {
         }
         continue;
       }
-      for (int c = 0; c < wi; ++c) {
+      for (int c = Backend::fold(v, best, plus, minus, prev, bd, need, d, 0, wi); c < wi; ++c) {
         const std::uint16_t x = v[c];
         minus[c] = need[c] ? x : minus[c];
         const bool lower = x <= best[c];
@@ -335,7 +397,9 @@ class SadMatcher {
     const int dmax = (k - r) < (n - 1) ? (k - r) : (n - 1);
     const std::size_t s0 = slot(k);
     std::int16_t* out = rear_row(k);
-    for (int c = 0; c < wi; ++c) {
+    const int c_start = Backend::decide_rear(dmax, n, r, wi, rear_d_ + s0, rear_minus_ + s0, rear_best_ + s0,
+                                             rear_plus_ + s0, out, 0);
+    for (int c = c_start; c < wi; ++c) {
       const int best = rear_d_[s0 + static_cast<std::size_t>(c)];
       if (c < r || c > wi - 1 - r || (best == dmax && dmax < n - 1)) {
         // As for the front: a minimum where the search was cut short is out of reach.

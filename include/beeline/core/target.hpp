@@ -1,0 +1,82 @@
+// The one compile-time target switch. Embedded targets cannot detect CPUs at
+// run time, so every kernel's backend is chosen here, from the compiler's
+// predefined macros, once for the whole build:
+//
+//   __AVX2__               -> BEELINE_TARGET_AVX2
+//   __SSE2__ (any x86-64)  -> BEELINE_TARGET_SSE2
+//   __ARM_NEON             -> BEELINE_TARGET_NEON  (no kernel backend yet: scalar)
+//   __ARM_FEATURE_DSP      -> BEELINE_TARGET_DSP   (Cortex-M4/M7; no kernel backend yet: scalar)
+//   otherwise              -> BEELINE_TARGET_SCALAR
+//
+// Exactly one of those five macros is 1, the others 0. To override, define
+// before the first beeline include (or on the command line):
+//   BEELINE_FORCE_SCALAR                       the scalar specification code, or
+//   BEELINE_TARGET=BEELINE_TARGET_ID_<NAME>    any target the compiler can emit.
+//
+// Independent of the switch, on x86 with g++ or clang every x86 backend is
+// compiled (through function target attributes, without -mavx2), so that the
+// tests can run each backend the machine supports against the scalar code:
+// BEELINE_HAVE_X86_BACKENDS is 1 there. The scalar backend is always compiled.
+#pragma once
+
+#define BEELINE_TARGET_ID_SCALAR 0
+#define BEELINE_TARGET_ID_SSE2 1
+#define BEELINE_TARGET_ID_AVX2 2
+#define BEELINE_TARGET_ID_NEON 3
+#define BEELINE_TARGET_ID_DSP 4
+
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#define BEELINE_HAVE_X86_BACKENDS 1
+#else
+#define BEELINE_HAVE_X86_BACKENDS 0
+#endif
+
+#if defined(BEELINE_FORCE_SCALAR)
+#undef BEELINE_TARGET
+#define BEELINE_TARGET BEELINE_TARGET_ID_SCALAR
+#elif !defined(BEELINE_TARGET)
+#if defined(__AVX2__)
+#define BEELINE_TARGET BEELINE_TARGET_ID_AVX2
+#elif defined(__SSE2__) || defined(_M_X64)
+#define BEELINE_TARGET BEELINE_TARGET_ID_SSE2
+#elif defined(__ARM_NEON)  // before DSP: ARMv7-A defines __ARM_FEATURE_DSP too
+#define BEELINE_TARGET BEELINE_TARGET_ID_NEON
+#elif defined(__ARM_FEATURE_DSP)
+#define BEELINE_TARGET BEELINE_TARGET_ID_DSP
+#else
+#define BEELINE_TARGET BEELINE_TARGET_ID_SCALAR
+#endif
+#endif
+
+#define BEELINE_TARGET_SCALAR (BEELINE_TARGET == BEELINE_TARGET_ID_SCALAR)
+#define BEELINE_TARGET_SSE2 (BEELINE_TARGET == BEELINE_TARGET_ID_SSE2)
+#define BEELINE_TARGET_AVX2 (BEELINE_TARGET == BEELINE_TARGET_ID_AVX2)
+#define BEELINE_TARGET_NEON (BEELINE_TARGET == BEELINE_TARGET_ID_NEON)
+#define BEELINE_TARGET_DSP (BEELINE_TARGET == BEELINE_TARGET_ID_DSP)
+
+#if !(BEELINE_TARGET_SCALAR || BEELINE_TARGET_SSE2 || BEELINE_TARGET_AVX2 || BEELINE_TARGET_NEON || BEELINE_TARGET_DSP)
+#error "BEELINE_TARGET must be one of the BEELINE_TARGET_ID_* values"
+#endif
+#if (BEELINE_TARGET_SSE2 || BEELINE_TARGET_AVX2) && !BEELINE_HAVE_X86_BACKENDS
+#error "BEELINE_TARGET: the x86 backends need an x86 target and g++ or clang"
+#endif
+
+namespace beeline {
+
+enum class Target : unsigned char { scalar, sse2, avx2, neon, dsp };
+
+// The target this translation unit was built for.
+constexpr Target build_target = static_cast<Target>(BEELINE_TARGET);
+
+constexpr const char* to_string(Target t) noexcept {
+  switch (t) {
+    case Target::scalar: return "scalar";
+    case Target::sse2: return "sse2";
+    case Target::avx2: return "avx2";
+    case Target::neon: return "neon";
+    case Target::dsp: return "dsp";
+  }
+  return "?";
+}
+
+}  // namespace beeline

@@ -1,0 +1,172 @@
+// AVX2 backend of the SAD matcher's per-row loops (stereo/sad.hpp): the same
+// contract as the SSE2 backend (sad_sse2.hpp), with 256-bit blocks, then the
+// SSE2 code (VEX-encoded here) for a last 16- or 8-column block, then the
+// scalar specification in sad.hpp for the rest. Bit-exact with the scalar
+// code (tests/sad_simd_test.cpp).
+//
+// Compiled on x86 with g++ or clang without -mavx2 (function target
+// attributes): a build for another x86 target keeps it for the tests, which
+// run it only where the CPU has AVX2. The default backend is AVX2 only when
+// the build targets it (core/target.hpp).
+#pragma once
+
+#include <cstdint>
+
+#include "beeline/core/target.hpp"
+#include "beeline/stereo/sad_sse2.hpp"
+
+#if BEELINE_HAVE_X86_BACKENDS
+#include <immintrin.h>
+
+#define BEELINE_AVX2_FN inline __attribute__((target("avx2")))
+
+namespace beeline {
+namespace sad_backend {
+namespace avx2_ops {
+
+BEELINE_AVX2_FN __m256i load32(const void* p) { return _mm256_loadu_si256(static_cast<const __m256i*>(p)); }
+BEELINE_AVX2_FN void store32(void* p, __m256i v) { _mm256_storeu_si256(static_cast<__m256i*>(p), v); }
+BEELINE_AVX2_FN __m256i absdiff_u8(__m256i a, __m256i b) {
+  return _mm256_or_si256(_mm256_subs_epu8(a, b), _mm256_subs_epu8(b, a));
+}
+BEELINE_AVX2_FN __m256i lo_u16(__m256i bytes) { return _mm256_cvtepu8_epi16(_mm256_castsi256_si128(bytes)); }
+BEELINE_AVX2_FN __m256i hi_u16(__m256i bytes) { return _mm256_cvtepu8_epi16(_mm256_extracti128_si256(bytes, 1)); }
+// 16 masks of 16 bits -> 16 masks of 8 bits, in column order.
+BEELINE_AVX2_FN __m128i narrow_mask(__m256i m) {
+  return _mm_packs_epi16(_mm256_castsi256_si128(m), _mm256_extracti128_si256(m, 1));
+}
+
+template <bool HasOut>
+BEELINE_AVX2_FN int absdiff_rows(const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* a_out,
+                                 const std::uint8_t* b_out, std::uint16_t* v, int c, int n) {
+  const __m256i k128 = _mm256_set1_epi8(static_cast<char>(-128));
+  for (; c + 32 <= n; c += 32) {
+    const __m256i in = absdiff_u8(load32(a + c), b ? load32(b + c) : k128);
+    __m256i v0 = _mm256_add_epi16(load32(v + c), lo_u16(in));
+    __m256i v1 = _mm256_add_epi16(load32(v + c + 16), hi_u16(in));
+    if constexpr (HasOut) {
+      const __m256i out = absdiff_u8(load32(a_out + c), b_out ? load32(b_out + c) : k128);
+      v0 = _mm256_sub_epi16(v0, lo_u16(out));
+      v1 = _mm256_sub_epi16(v1, hi_u16(out));
+    }
+    store32(v + c, v0);
+    store32(v + c + 16, v1);
+  }
+  return sse2_ops::absdiff_rows<HasOut>(a, b, a_out, b_out, v, c, n);
+}
+
+}  // namespace avx2_ops
+
+struct Avx2 {
+  static constexpr Target target = Target::avx2;
+
+  BEELINE_AVX2_FN static int accumulate_absdiff(const std::uint8_t* a, const std::uint8_t* b, std::uint16_t* v, int c,
+                                                int n) {
+    return avx2_ops::absdiff_rows<false>(a, b, nullptr, nullptr, v, c, n);
+  }
+
+  BEELINE_AVX2_FN static int slide_absdiff(const std::uint8_t* a_in, const std::uint8_t* b_in,
+                                           const std::uint8_t* a_out, const std::uint8_t* b_out, std::uint16_t* v,
+                                           int c, int n) {
+    return avx2_ops::absdiff_rows<true>(a_in, b_in, a_out, b_out, v, c, n);
+  }
+
+  BEELINE_AVX2_FN static int box_sum(const std::uint16_t* in, std::uint16_t* out, int taps, int c, int n) {
+    using namespace avx2_ops;
+    for (; c + 32 <= n; c += 32) {
+      __m256i s0 = load32(in + c), s1 = load32(in + c + 16);
+      for (int j = 1; j < taps; ++j) {
+        s0 = _mm256_add_epi16(s0, load32(in + c + j));
+        s1 = _mm256_add_epi16(s1, load32(in + c + j + 16));
+      }
+      store32(out + c, s0);
+      store32(out + c + 16, s1);
+    }
+    for (; c + 16 <= n; c += 16) {
+      __m256i s0 = load32(in + c);
+      for (int j = 1; j < taps; ++j) s0 = _mm256_add_epi16(s0, load32(in + c + j));
+      store32(out + c, s0);
+    }
+    return Sse2::box_sum(in, out, taps, c, n);
+  }
+
+  // AVX2 has the unsigned 16-bit min: p < best exactly when min(p, best) != best.
+  BEELINE_AVX2_FN static int argmin(const std::uint16_t* const* planes, int count, std::uint16_t* best_cost,
+                                    std::uint8_t* best_d, int c, int n) {
+    using namespace avx2_ops;
+    for (; c + 32 <= n; c += 32) {
+      __m256i b0 = load32(planes[0] + c), b1 = load32(planes[0] + c + 16);
+      // Indices in the order _mm256_packs_epi16 leaves them (its two 128-bit
+      // halves interleaved); put back in column order before the store.
+      __m256i bd = _mm256_setzero_si256();
+      for (int d = 1; d < count; ++d) {
+        const __m256i m0 = _mm256_min_epu16(load32(planes[d] + c), b0);
+        const __m256i m1 = _mm256_min_epu16(load32(planes[d] + c + 16), b1);
+        const __m256i kept = _mm256_packs_epi16(_mm256_cmpeq_epi16(m0, b0), _mm256_cmpeq_epi16(m1, b1));
+        b0 = m0;
+        b1 = m1;
+        bd = _mm256_blendv_epi8(_mm256_set1_epi8(static_cast<char>(d)), bd, kept);
+      }
+      store32(best_cost + c, b0);
+      store32(best_cost + c + 16, b1);
+      store32(best_d + c, _mm256_permute4x64_epi64(bd, 0xD8));
+    }
+    for (; c + 16 <= n; c += 16) {
+      __m256i b0 = load32(planes[0] + c);
+      __m128i bd = _mm_setzero_si128();
+      for (int d = 1; d < count; ++d) {
+        const __m256i m0 = _mm256_min_epu16(load32(planes[d] + c), b0);
+        const __m128i kept = narrow_mask(_mm256_cmpeq_epi16(m0, b0));
+        b0 = m0;
+        bd = _mm_blendv_epi8(_mm_set1_epi8(static_cast<char>(d)), bd, kept);
+      }
+      store32(best_cost + c, b0);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(best_d + c), bd);
+    }
+    return Sse2::argmin(planes, count, best_cost, best_d, c, n);
+  }
+
+  BEELINE_AVX2_FN static int fold(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus,
+                                  std::uint16_t* minus, std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need, int d,
+                                  int c, int n) {
+    using namespace avx2_ops;
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i one = _mm_set1_epi8(1);
+    const __m128i dv = _mm_set1_epi8(static_cast<char>(d));
+    for (; c + 16 <= n; c += 16) {
+      const __m256i x0 = load32(x + c);
+      const __m256i b0 = load32(best + c);
+      const __m128i no_need =
+          _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(need + c)), zero);
+      store32(minus + c, _mm256_blendv_epi8(x0, load32(minus + c), _mm256_cvtepi8_epi16(no_need)));
+      const __m256i m0 = _mm256_min_epu16(x0, b0);
+      const __m256i lower = _mm256_cmpeq_epi16(m0, x0);  // x <= best
+      store32(plus + c, _mm256_blendv_epi8(load32(plus + c), load32(prev + c), lower));
+      store32(best + c, m0);
+      const __m128i lower8 = narrow_mask(lower);
+      __m128i* bdp = reinterpret_cast<__m128i*>(bd + c);
+      _mm_storeu_si128(bdp, _mm_blendv_epi8(_mm_loadu_si128(bdp), dv, lower8));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(need + c), _mm_and_si128(lower8, one));
+      store32(prev + c, x0);
+    }
+    return Sse2::fold(x, best, plus, minus, prev, bd, need, d, c, n);
+  }
+
+  // The decisions: the SSE2 code (VEX-encoded here).
+  BEELINE_AVX2_FN static int decide_front(const std::uint16_t* const* planes, int nd, int n, int r, int w,
+                                          const std::uint8_t* best_d, const std::uint16_t* best_cost,
+                                          const std::uint16_t* tex, int tex_threshold, disparity_q4* out, int c) {
+    return Sse2::decide_front(planes, nd, n, r, w, best_d, best_cost, tex, tex_threshold, out, c);
+  }
+  BEELINE_AVX2_FN static int decide_rear(int dmax, int n, int r, int w, const std::uint8_t* bd,
+                                         const std::uint16_t* minus, const std::uint16_t* best_cost,
+                                         const std::uint16_t* plus, std::int16_t* out, int c) {
+    return Sse2::decide_rear(dmax, n, r, w, bd, minus, best_cost, plus, out, c);
+  }
+};
+
+}  // namespace sad_backend
+}  // namespace beeline
+
+#undef BEELINE_AVX2_FN
+#endif  // BEELINE_HAVE_X86_BACKENDS

@@ -1,0 +1,280 @@
+// SSE2 backend of the SAD matcher's per-row loops (stereo/sad.hpp). Each
+// function does the vector body of one loop of sad.hpp, from column c up to
+// the last whole block before n, and returns the column it reached; the
+// scalar loop in sad.hpp, which is the specification, does the rest. Results
+// are bit-exact with it (tests/sad_simd_test.cpp): every lane does the same
+// 16-bit wrapping arithmetic and the same comparisons.
+//
+// Compiled on x86 with g++ or clang whatever the build's -m flags (function
+// target attributes), so that the tests can run it beside the scalar code.
+#pragma once
+
+#include <cstdint>
+
+#include "beeline/core/fixed_point.hpp"
+#include "beeline/core/target.hpp"
+
+#if BEELINE_HAVE_X86_BACKENDS
+#include <emmintrin.h>
+
+#define BEELINE_SSE2_FN inline __attribute__((target("sse2")))
+
+namespace beeline {
+namespace sad_backend {
+namespace sse2_ops {
+
+BEELINE_SSE2_FN __m128i load16(const void* p) { return _mm_loadu_si128(static_cast<const __m128i*>(p)); }
+BEELINE_SSE2_FN __m128i load8(const void* p) { return _mm_loadl_epi64(static_cast<const __m128i*>(p)); }
+BEELINE_SSE2_FN void store16(void* p, __m128i v) { _mm_storeu_si128(static_cast<__m128i*>(p), v); }
+BEELINE_SSE2_FN void store8(void* p, __m128i v) { _mm_storel_epi64(static_cast<__m128i*>(p), v); }
+
+// |a - b| of unsigned bytes: one of the two saturated differences is zero.
+BEELINE_SSE2_FN __m128i absdiff_u8(__m128i a, __m128i b) {
+  return _mm_or_si128(_mm_subs_epu8(a, b), _mm_subs_epu8(b, a));
+}
+// mask ? a : b, bitwise.
+BEELINE_SSE2_FN __m128i select(__m128i mask, __m128i a, __m128i b) {
+  return _mm_or_si128(_mm_and_si128(mask, a), _mm_andnot_si128(mask, b));
+}
+
+// v += |a - b| - |a_out - b_out| on 16 columns (HasOut false: v += |a - b|).
+// Rows b and b_out may be null: the constant 128 (the texture measure).
+template <bool HasOut>
+BEELINE_SSE2_FN int absdiff_rows(const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* a_out,
+                                 const std::uint8_t* b_out, std::uint16_t* v, int c, int n) {
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i k128 = _mm_set1_epi8(static_cast<char>(-128));
+  for (; c + 16 <= n; c += 16) {
+    const __m128i in = absdiff_u8(load16(a + c), b ? load16(b + c) : k128);
+    __m128i v0 = _mm_add_epi16(load16(v + c), _mm_unpacklo_epi8(in, zero));
+    __m128i v1 = _mm_add_epi16(load16(v + c + 8), _mm_unpackhi_epi8(in, zero));
+    if constexpr (HasOut) {
+      const __m128i out = absdiff_u8(load16(a_out + c), b_out ? load16(b_out + c) : k128);
+      v0 = _mm_sub_epi16(v0, _mm_unpacklo_epi8(out, zero));
+      v1 = _mm_sub_epi16(v1, _mm_unpackhi_epi8(out, zero));
+    }
+    store16(v + c, v0);
+    store16(v + c + 8, v1);
+  }
+  for (; c + 8 <= n; c += 8) {
+    const __m128i in = absdiff_u8(load8(a + c), b ? load8(b + c) : k128);
+    __m128i v0 = _mm_add_epi16(load16(v + c), _mm_unpacklo_epi8(in, zero));
+    if constexpr (HasOut) {
+      const __m128i out = absdiff_u8(load8(a_out + c), b_out ? load8(b_out + c) : k128);
+      v0 = _mm_sub_epi16(v0, _mm_unpacklo_epi8(out, zero));
+    }
+    store16(v + c, v0);
+  }
+  return c;
+}
+
+// sad_detail::subpixel_q4 on 8 columns. The quotient is taken in float,
+// which gives the same floor as the integer division (sad.hpp); a zero
+// denominator gives 0 as there. Bit-exact where c0 <= min(cm, cp), which
+// holds for every fit the matcher makes (c0 is the minimum).
+BEELINE_SSE2_FN __m128i subpixel_q4(__m128i cm, __m128i c0, __m128i cp) {
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i cm_over = _mm_subs_epu16(cm, cp);  // cm - cp where cm > cp, else 0
+  const __m128i a = _mm_or_si128(cm_over, _mm_subs_epu16(cp, cm));
+  const __m128i h = _mm_subs_epu16(_mm_add_epi16(cp, cm_over), c0);  // max(cm, cp) - c0, or 0 below c0
+  __m128i q[2];
+  for (int half = 0; half < 2; ++half) {
+    const __m128i a32 = half ? _mm_unpackhi_epi16(a, zero) : _mm_unpacklo_epi16(a, zero);
+    const __m128i h32 = half ? _mm_unpackhi_epi16(h, zero) : _mm_unpacklo_epi16(h, zero);
+    const __m128i num = _mm_add_epi32(_mm_slli_epi32(a32, 5), _mm_slli_epi32(h32, 1));  // 32 a + den2
+    const __m128 quot = _mm_div_ps(_mm_cvtepi32_ps(num), _mm_cvtepi32_ps(_mm_slli_epi32(h32, 2)));  // / 2 den2
+    q[half] = _mm_andnot_si128(_mm_cmpeq_epi32(h32, zero), _mm_cvttps_epi32(quot));
+  }
+  const __m128i q16 = _mm_packs_epi32(q[0], q[1]);
+  return select(_mm_cmpeq_epi16(cm_over, zero), _mm_sub_epi16(zero, q16), q16);
+}
+
+// The decision of 8 columns: border, else no texture, else best + the fit where fit is set.
+BEELINE_SSE2_FN __m128i disparity_code(__m128i best, __m128i q, __m128i fit, __m128i border, __m128i no_texture) {
+  const __m128i v = _mm_add_epi16(_mm_slli_epi16(best, disparity_frac_bits), _mm_and_si128(fit, q));
+  return select(border, _mm_set1_epi16(static_cast<short>(disparity_border)),
+                select(no_texture, _mm_set1_epi16(static_cast<short>(disparity_no_texture)), v));
+}
+
+// Columns c .. c + 7 outside [r, w - 1 - r].
+BEELINE_SSE2_FN __m128i border_columns(int c, int r, int w) {
+  const __m128i idx = _mm_add_epi16(_mm_set1_epi16(static_cast<short>(c)), _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7));
+  return _mm_or_si128(_mm_cmplt_epi16(idx, _mm_set1_epi16(static_cast<short>(r))),
+                      _mm_cmpgt_epi16(idx, _mm_set1_epi16(static_cast<short>(w - 1 - r))));
+}
+
+}  // namespace sse2_ops
+
+struct Sse2 {
+  static constexpr Target target = Target::sse2;
+
+  // v[c] += |a[c] - b[c]| (b null: 128).
+  BEELINE_SSE2_FN static int accumulate_absdiff(const std::uint8_t* a, const std::uint8_t* b, std::uint16_t* v, int c,
+                                                int n) {
+    return sse2_ops::absdiff_rows<false>(a, b, nullptr, nullptr, v, c, n);
+  }
+
+  // v[c] += |a_in[c] - b_in[c]| - |a_out[c] - b_out[c]| (b rows null: 128).
+  BEELINE_SSE2_FN static int slide_absdiff(const std::uint8_t* a_in, const std::uint8_t* b_in,
+                                           const std::uint8_t* a_out, const std::uint8_t* b_out, std::uint16_t* v,
+                                           int c, int n) {
+    return sse2_ops::absdiff_rows<true>(a_in, b_in, a_out, b_out, v, c, n);
+  }
+
+  // out[c] = in[c] + in[c + 1] + ... + in[c + taps - 1], 16-bit wrapping.
+  BEELINE_SSE2_FN static int box_sum(const std::uint16_t* in, std::uint16_t* out, int taps, int c, int n) {
+    using namespace sse2_ops;
+    for (; c + 16 <= n; c += 16) {
+      __m128i s0 = load16(in + c), s1 = load16(in + c + 8);
+      for (int j = 1; j < taps; ++j) {
+        s0 = _mm_add_epi16(s0, load16(in + c + j));
+        s1 = _mm_add_epi16(s1, load16(in + c + j + 8));
+      }
+      store16(out + c, s0);
+      store16(out + c + 8, s1);
+    }
+    for (; c + 8 <= n; c += 8) {
+      __m128i s0 = load16(in + c);
+      for (int j = 1; j < taps; ++j) s0 = _mm_add_epi16(s0, load16(in + c + j));
+      store16(out + c, s0);
+    }
+    return c;
+  }
+
+  // The lowest of planes[0..count)[c] and its index (the lowest on ties),
+  // kept in registers across the planes. SSE2 has no unsigned 16-bit min or
+  // compare: both are done on the values with the top bit flipped.
+  BEELINE_SSE2_FN static int argmin(const std::uint16_t* const* planes, int count, std::uint16_t* best_cost,
+                                    std::uint8_t* best_d, int c, int n) {
+    using namespace sse2_ops;
+    const __m128i bias = _mm_set1_epi16(static_cast<short>(-32768));
+    for (; c + 16 <= n; c += 16) {
+      __m128i b0 = _mm_xor_si128(load16(planes[0] + c), bias);
+      __m128i b1 = _mm_xor_si128(load16(planes[0] + c + 8), bias);
+      __m128i bd = _mm_setzero_si128();
+      for (int d = 1; d < count; ++d) {
+        const __m128i p0 = _mm_xor_si128(load16(planes[d] + c), bias);
+        const __m128i p1 = _mm_xor_si128(load16(planes[d] + c + 8), bias);
+        const __m128i lower = _mm_packs_epi16(_mm_cmplt_epi16(p0, b0), _mm_cmplt_epi16(p1, b1));
+        b0 = _mm_min_epi16(p0, b0);
+        b1 = _mm_min_epi16(p1, b1);
+        bd = select(lower, _mm_set1_epi8(static_cast<char>(d)), bd);
+      }
+      store16(best_cost + c, _mm_xor_si128(b0, bias));
+      store16(best_cost + c + 8, _mm_xor_si128(b1, bias));
+      store16(best_d + c, bd);
+    }
+    for (; c + 8 <= n; c += 8) {
+      __m128i b0 = _mm_xor_si128(load16(planes[0] + c), bias);
+      __m128i bd = _mm_setzero_si128();
+      for (int d = 1; d < count; ++d) {
+        const __m128i p0 = _mm_xor_si128(load16(planes[d] + c), bias);
+        const __m128i lower = _mm_packs_epi16(_mm_cmplt_epi16(p0, b0), _mm_setzero_si128());
+        b0 = _mm_min_epi16(p0, b0);
+        bd = select(lower, _mm_set1_epi8(static_cast<char>(d)), bd);
+      }
+      store16(best_cost + c, _mm_xor_si128(b0, bias));
+      store8(best_d + c, bd);
+    }
+    return c;
+  }
+
+  // One later contribution (disparity d, costs x) to the running reverse
+  // minimum of a rear row: see SadMatcher::fold_into_rear_rows.
+  BEELINE_SSE2_FN static int fold(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus,
+                                  std::uint16_t* minus, std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need, int d,
+                                  int c, int n) {
+    using namespace sse2_ops;
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i one = _mm_set1_epi8(1);
+    const __m128i dv = _mm_set1_epi8(static_cast<char>(d));
+    for (; c + 16 <= n; c += 16) {
+      const __m128i x0 = load16(x + c), x1 = load16(x + c + 8);
+      const __m128i b0 = load16(best + c), b1 = load16(best + c + 8);
+      const __m128i no_need = _mm_cmpeq_epi8(load16(need + c), zero);
+      store16(minus + c, select(_mm_unpacklo_epi8(no_need, no_need), load16(minus + c), x0));
+      store16(minus + c + 8, select(_mm_unpackhi_epi8(no_need, no_need), load16(minus + c + 8), x1));
+      // x <= best, unsigned: the saturated difference x - best is zero.
+      const __m128i l0 = _mm_cmpeq_epi16(_mm_subs_epu16(x0, b0), zero);
+      const __m128i l1 = _mm_cmpeq_epi16(_mm_subs_epu16(x1, b1), zero);
+      store16(plus + c, select(l0, load16(prev + c), load16(plus + c)));
+      store16(plus + c + 8, select(l1, load16(prev + c + 8), load16(plus + c + 8)));
+      store16(best + c, select(l0, x0, b0));
+      store16(best + c + 8, select(l1, x1, b1));
+      const __m128i lower = _mm_packs_epi16(l0, l1);
+      store16(bd + c, select(lower, dv, load16(bd + c)));
+      store16(need + c, _mm_and_si128(lower, one));
+      store16(prev + c, x0);
+      store16(prev + c + 8, x1);
+    }
+    for (; c + 8 <= n; c += 8) {
+      const __m128i x0 = load16(x + c);
+      const __m128i b0 = load16(best + c);
+      const __m128i no_need = _mm_cmpeq_epi8(load8(need + c), zero);
+      store16(minus + c, select(_mm_unpacklo_epi8(no_need, no_need), load16(minus + c), x0));
+      const __m128i l0 = _mm_cmpeq_epi16(_mm_subs_epu16(x0, b0), zero);
+      store16(plus + c, select(l0, load16(prev + c), load16(plus + c)));
+      store16(best + c, select(l0, x0, b0));
+      const __m128i lower = _mm_packs_epi16(l0, zero);
+      store8(bd + c, select(lower, dv, load8(bd + c)));
+      store8(need + c, _mm_and_si128(lower, one));
+      store16(prev + c, x0);
+    }
+    return c;
+  }
+
+  // SadMatcher::decide_front_row without the uniqueness test, for columns
+  // c.. of a row of width w; the fit's neighbours are gathered lane by lane.
+  BEELINE_SSE2_FN static int decide_front(const std::uint16_t* const* planes, int nd, int n, int r, int w,
+                                          const std::uint8_t* best_d, const std::uint16_t* best_cost,
+                                          const std::uint16_t* tex, int tex_threshold, disparity_q4* out, int c) {
+    using namespace sse2_ops;
+    if (w > 32767) return c;  // column indices in 16-bit lanes
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i last = _mm_set1_epi16(static_cast<short>(nd - 1));
+    const __m128i thr = _mm_set1_epi16(static_cast<short>(tex_threshold));
+    for (; c + 8 <= w; c += 8) {
+      const __m128i best = _mm_unpacklo_epi8(load8(best_d + c), zero);
+      alignas(16) std::uint16_t cm[8], cp[8];
+      for (int l = 0; l < 8; ++l) {
+        const int b = best_d[c + l];
+        cm[l] = planes[b - (b > 0)][c + l];
+        cp[l] = planes[b + (b < nd - 1)][c + l];
+      }
+      const __m128i q = subpixel_q4(load16(cm), load16(best_cost + c), load16(cp));
+      const __m128i fit = _mm_and_si128(_mm_cmpgt_epi16(best, zero), _mm_cmplt_epi16(best, last));
+      __m128i border = border_columns(c, r, w);
+      if (nd < n) border = _mm_or_si128(border, _mm_cmpeq_epi16(best, last));
+      const __m128i no_texture = tex ? _mm_xor_si128(_mm_cmpeq_epi16(_mm_subs_epu16(thr, load16(tex + c)), zero),
+                                                     _mm_set1_epi16(-1))
+                                     : zero;  // tex < threshold
+      store16(out + c, disparity_code(best, q, fit, border, no_texture));
+    }
+    return c;
+  }
+
+  // SadMatcher::decide_rear_row for columns c.. of a row of width w.
+  BEELINE_SSE2_FN static int decide_rear(int dmax, int n, int r, int w, const std::uint8_t* bd,
+                                         const std::uint16_t* minus, const std::uint16_t* best_cost,
+                                         const std::uint16_t* plus, std::int16_t* out, int c) {
+    using namespace sse2_ops;
+    if (w > 32767) return c;
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i top = _mm_set1_epi16(static_cast<short>(dmax));
+    for (; c + 8 <= w; c += 8) {
+      const __m128i best = _mm_unpacklo_epi8(load8(bd + c), zero);
+      const __m128i q = subpixel_q4(load16(minus + c), load16(best_cost + c), load16(plus + c));
+      const __m128i fit = _mm_and_si128(_mm_cmpgt_epi16(best, zero), _mm_cmplt_epi16(best, top));
+      __m128i border = border_columns(c, r, w);
+      if (dmax < n - 1) border = _mm_or_si128(border, _mm_cmpeq_epi16(best, top));
+      store16(out + c, disparity_code(best, q, fit, border, zero));
+    }
+    return c;
+  }
+};
+
+}  // namespace sad_backend
+}  // namespace beeline
+
+#undef BEELINE_SSE2_FN
+#endif  // BEELINE_HAVE_X86_BACKENDS

@@ -1,0 +1,241 @@
+// Every SIMD backend of the SAD matcher against the scalar backend, the
+// specification, on the same inputs: bit-exact disparity maps for every window
+// 3..15, widths that are not multiples of the vector lengths (3..70 and 200),
+// disparity ranges 1..64 and every option (bidirectional check, uniqueness,
+// texture). Each backend runs where the CPU supports it (the x86 backends are
+// compiled into every x86 build; the default backend of this build is
+// checked against the brute-force reference by sad_test.cpp).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "beeline/core/target.hpp"
+#include "beeline/stereo/sad.hpp"
+
+namespace {
+
+using beeline::disparity_q4;
+using beeline::ImageView;
+using beeline::MatchParams;
+using beeline::Status;
+namespace be = beeline::sad_backend;
+
+constexpr int max_w = 200;
+constexpr int max_d = 64;
+
+struct Pair {
+  int w = 0, h = 0;
+  std::vector<std::uint8_t> f, b;
+};
+
+// Image kinds, chosen to reach ties, flat minima and costs above 32767 (the
+// sign bit of a 16-bit lane).
+enum class Kind { noisy_shift, quantised, binary_inverted, constant };
+
+Pair make_pair(std::mt19937& rng, int w, int h, int max_shift, Kind kind) {
+  Pair p;
+  p.w = w;
+  p.h = h;
+  const auto npx = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  p.f.resize(npx);
+  p.b.resize(npx);
+  std::uniform_int_distribution<int> pix(0, 255), nz(-12, 12), dd(0, std::max(0, max_shift));
+  const int d0 = dd(rng), d1 = dd(rng);
+  for (auto& v : p.f) v = static_cast<std::uint8_t>(pix(rng));
+  auto at = [&](std::vector<std::uint8_t>& img, int c, int k) -> std::uint8_t& {
+    return img[static_cast<std::size_t>(k) * static_cast<std::size_t>(w) + static_cast<std::size_t>(c)];
+  };
+  switch (kind) {
+    case Kind::noisy_shift:
+    case Kind::quantised:
+      for (int k = 0; k < h; ++k)
+        for (int c = 0; c < w; ++c) {
+          const int src = k - (c < w / 2 ? d0 : d1);
+          const int v = (src >= 0 ? at(p.f, c, src) : pix(rng)) + nz(rng);
+          at(p.b, c, k) = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
+        }
+      if (kind == Kind::quantised) {
+        for (auto& v : p.f) v = static_cast<std::uint8_t>(v / 64 * 64);
+        for (auto& v : p.b) v = static_cast<std::uint8_t>(v / 64 * 64);
+      }
+      break;
+    case Kind::binary_inverted:
+      // Mostly opposite values: window costs near 225 * 255, above 32767.
+      for (auto& v : p.f) v = (pix(rng) & 1) ? 255 : 0;
+      for (std::size_t i = 0; i < npx; ++i)
+        p.b[i] = static_cast<std::uint8_t>(pix(rng) < 16 ? p.f[i] : 255 - p.f[i]);
+      break;
+    case Kind::constant:
+      std::fill(p.f.begin(), p.f.end(), static_cast<std::uint8_t>(pix(rng)));
+      std::fill(p.b.begin(), p.b.end(), static_cast<std::uint8_t>(pix(rng)));
+      break;
+  }
+  return p;
+}
+
+template <typename Backend>
+std::vector<disparity_q4> run(beeline::SadMatcher<max_w, max_d, Backend>& m, const Pair& p, const MatchParams& mp) {
+  std::vector<disparity_q4> d(p.f.size(), 12345);
+  Status s = m.configure(mp, p.w, p.h);
+  EXPECT_EQ(s, Status::ok) << beeline::to_string(s);
+  if (s == Status::ok) s = m.match({p.f.data(), p.w, p.h}, {p.b.data(), p.w, p.h}, {d.data(), p.w, p.h});
+  EXPECT_EQ(s, Status::ok) << beeline::to_string(s);
+  return d;
+}
+
+struct Case {
+  int w, h;
+  MatchParams p;
+  Kind kind;
+};
+
+Case random_case(std::mt19937& rng, int w, int window, int num_disp, int i) {
+  Case c{};
+  c.w = w;
+  c.p.window = window;
+  const int min_h = std::max(window, num_disp + 1);
+  c.h = std::uniform_int_distribution<int>(min_h, std::max(min_h, 100))(rng);
+  c.p.num_disparities = num_disp;
+  c.p.lr_check = i % 4 != 3;
+  c.p.lr_tolerance_q4 = std::uniform_int_distribution<int>(0, 24)(rng);
+  c.p.uniqueness_percent = i % 3 == 0 ? std::uniform_int_distribution<int>(1, 30)(rng) : 0;
+  c.p.texture_threshold = i % 5 == 1 ? std::uniform_int_distribution<int>(1, 60 * window * window)(rng) : 0;
+  const Kind kinds[] = {Kind::noisy_shift, Kind::noisy_shift, Kind::quantised, Kind::binary_inverted, Kind::noisy_shift,
+                        Kind::quantised, Kind::constant};
+  c.kind = kinds[i % 7];
+  return c;
+}
+
+// Runs the cases through the scalar backend and Backend; the maps must be equal.
+template <typename Backend>
+void expect_same_as_scalar(const std::vector<Case>& cases, std::mt19937& rng) {
+  static auto scalar = std::make_unique<beeline::SadMatcher<max_w, max_d, be::Scalar>>();
+  static auto simd = std::make_unique<beeline::SadMatcher<max_w, max_d, Backend>>();
+  long valid = 0, total = 0;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    const Pair pair = make_pair(rng, c.w, c.h, c.p.num_disparities - 1, c.kind);
+    const auto want = run(*scalar, pair, c.p);
+    const auto got = run(*simd, pair, c.p);
+    for (std::size_t j = 0; j < want.size(); ++j) {
+      ASSERT_EQ(got[j], want[j]) << beeline::to_string(Backend::target) << " case " << i << " pixel ("
+                                 << j % static_cast<std::size_t>(c.w) << ", " << j / static_cast<std::size_t>(c.w)
+                                 << ") w=" << c.w << " h=" << c.h << " window=" << c.p.window
+                                 << " D=" << c.p.num_disparities << " lr=" << c.p.lr_check
+                                 << " uniq=" << c.p.uniqueness_percent << " tex=" << c.p.texture_threshold
+                                 << " kind=" << static_cast<int>(c.kind);
+      valid += want[j] >= 0;
+    }
+    total += static_cast<long>(want.size());
+  }
+  EXPECT_GT(valid, total / 20);  // the comparison covered valid matches, not only rejections
+}
+
+// Every window with every width 3..70 and 200 it fits in.
+std::vector<Case> windows_by_widths(std::mt19937& rng) {
+  std::vector<Case> cases;
+  std::vector<int> widths;
+  for (int w = 3; w <= 70; ++w) widths.push_back(w);
+  widths.push_back(max_w);
+  int i = 0;
+  for (int window = 3; window <= beeline::sad_max_window; window += 2)
+    for (int w : widths) {
+      if (w < window) continue;
+      const int nd = std::uniform_int_distribution<int>(1, 40)(rng);
+      cases.push_back(random_case(rng, w, window, nd, i++));
+    }
+  return cases;
+}
+
+// Every disparity range 1..64, at a wide and a few odd widths.
+std::vector<Case> disparity_ranges(std::mt19937& rng) {
+  std::vector<Case> cases;
+  int i = 0;
+  for (int nd = 1; nd <= max_d; ++nd)
+    for (int w : {max_w, 23 + nd % 41}) {
+      const int window = 3 + 2 * std::uniform_int_distribution<int>(0, 6)(rng);
+      cases.push_back(random_case(rng, std::max(w, window), window, nd, i++));
+    }
+  return cases;
+}
+
+template <typename Backend>
+void check_backend() {
+  std::mt19937 rng(2024);
+  {
+    SCOPED_TRACE("windows x widths");
+    expect_same_as_scalar<Backend>(windows_by_widths(rng), rng);
+  }
+  {
+    SCOPED_TRACE("disparity ranges");
+    expect_same_as_scalar<Backend>(disparity_ranges(rng), rng);
+  }
+}
+
+TEST(SadSimd, DefaultBackendIsTheBuildTarget) {
+  using Default = beeline::SadMatcher<max_w, max_d>::backend;
+#if BEELINE_TARGET_AVX2
+  EXPECT_EQ(Default::target, beeline::Target::avx2);
+#elif BEELINE_TARGET_SSE2
+  EXPECT_EQ(Default::target, beeline::Target::sse2);
+#else
+  EXPECT_EQ(Default::target, beeline::Target::scalar);
+#endif
+  RecordProperty("build_target", beeline::to_string(beeline::build_target));
+  std::printf("build target %s, default SAD backend %s\n", beeline::to_string(beeline::build_target),
+              beeline::to_string(Default::target));
+}
+
+// The scalar backend against itself through a second instance: the test
+// harness is deterministic (a sanity check of the comparison).
+TEST(SadSimd, ScalarIsDeterministic) { check_backend<be::Scalar>(); }
+
+#if BEELINE_HAVE_X86_BACKENDS
+TEST(SadSimd, Sse2MatchesScalar) {
+  if (!__builtin_cpu_supports("sse2")) GTEST_SKIP() << "no SSE2 on this CPU";
+  check_backend<be::Sse2>();
+}
+
+// The vector fit (float quotient) against sad_detail::subpixel_q4 (integer
+// division) over the whole range of window costs, 0 .. 225 * 255, and the
+// 16-bit extremes, for every input the matcher can make (c0 <= cm, cp).
+TEST(SadSimd, Sse2SubpixelFitMatchesScalar) {
+  if (!__builtin_cpu_supports("sse2")) GTEST_SKIP() << "no SSE2 on this CPU";
+  std::mt19937 rng(99);
+  std::uniform_int_distribution<int> cost(0, 225 * 255), small(0, 64), any(0, 65535);
+  std::vector<int> edge = {0, 1, 2, 3, 255, 32767, 32768, 32769, 57374, 57375, 65534, 65535};
+  for (int i = 0; i < 400000; ++i) {
+    alignas(16) std::uint16_t cm[8], c0[8], cp[8], q[8];
+    for (int l = 0; l < 8; ++l) {
+      int v0, vm, vp;
+      switch ((i + l) % 4) {
+        case 0: v0 = cost(rng), vm = v0 + small(rng), vp = v0 + small(rng); break;  // near a minimum
+        case 1: v0 = cost(rng), vm = cost(rng), vp = cost(rng); break;
+        case 2: v0 = edge[static_cast<std::size_t>(i) % edge.size()], vm = any(rng), vp = any(rng); break;
+        default: v0 = any(rng), vm = any(rng), vp = any(rng); break;
+      }
+      v0 = std::min({v0, vm, vp});  // the minimum's cost is never above its neighbours
+      c0[l] = static_cast<std::uint16_t>(std::min(v0, 65535));
+      cm[l] = static_cast<std::uint16_t>(std::min(vm, 65535));
+      cp[l] = static_cast<std::uint16_t>(std::min(vp, 65535));
+    }
+    const auto ld = [](const std::uint16_t* p) { return _mm_load_si128(reinterpret_cast<const __m128i*>(p)); };
+    _mm_store_si128(reinterpret_cast<__m128i*>(q), be::sse2_ops::subpixel_q4(ld(cm), ld(c0), ld(cp)));
+    for (int l = 0; l < 8; ++l)
+      ASSERT_EQ(static_cast<std::int16_t>(q[l]), beeline::sad_detail::subpixel_q4(cm[l], c0[l], cp[l]))
+          << cm[l] << " " << c0[l] << " " << cp[l];
+  }
+}
+
+TEST(SadSimd, Avx2MatchesScalar) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
+  check_backend<be::Avx2>();
+}
+#endif
+
+}  // namespace
