@@ -32,6 +32,7 @@
 #include "beeline/io/pfm.hpp"
 #include "beeline/sim/texture.hpp"
 #include "beeline/stereo/sad.hpp"
+#include "cli_common.hpp"
 #include "cmd_calibrate.hpp"
 #include "cmd_demo.hpp"
 #include "cmd_fit.hpp"
@@ -39,50 +40,22 @@
 
 namespace {
 
-constexpr int exit_error = 2;
+using beeline_cli::exit_error;
+using beeline_cli::fail;
+using beeline_cli::Output;
+using beeline_cli::write_outputs;
+
 
 // The capacity of the CLI's matcher: the widest image it matches (after the
 // transposition for --axis x, the image height) and the library's largest
 // disparity range. About 34 MB of working memory, hence on the heap.
 using Matcher = beeline::SadMatcher<4096, 64>;
 
-int fail(const std::string& message) {
-  std::fprintf(stderr, "beeline: error: %s\n", message.c_str());
-  return exit_error;
-}
 
 std::string status_message(const std::string& what, beeline::Status s) { return what + ": " + beeline::to_string(s); }
 
 using Grey = std::vector<std::uint8_t>;
-struct Output {
-  std::string path;
-  std::vector<std::uint8_t> bytes;
-};
 
-// Writes every output or none: all are staged as temporary files first, so
-// a failure (missing folder, full disk) replaces no existing file. Only a
-// rename failing after others succeeded, unlikely within one folder, leaves
-// some outputs new; those are then removed.
-int write_outputs(const std::vector<Output>& outputs) {
-  std::vector<std::string> staged;
-  std::string error;
-  for (const Output& o : outputs) {
-    std::string tmp;
-    if (!beeline::io::stage_file(o.path, o.bytes.data(), o.bytes.size(), tmp, &error)) {
-      for (const std::string& t : staged) std::remove(t.c_str());
-      return fail(error);
-    }
-    staged.push_back(tmp);
-  }
-  for (std::size_t i = 0; i < outputs.size(); ++i) {
-    if (!beeline::io::commit_file(staged[i], outputs[i].path, &error)) {
-      for (std::size_t j = 0; j < i; ++j) std::remove(outputs[j].path.c_str());
-      for (std::size_t j = i + 1; j < outputs.size(); ++j) std::remove(staged[j].c_str());
-      return fail(error);
-    }
-  }
-  return 0;
-}
 
 bool parse_axis(const std::string& s, beeline::Axis& axis) {
   if (s == "y") return axis = beeline::Axis::y, true;

@@ -9,6 +9,7 @@
 // was (everything else is kept). One progress line per
 // objective evaluation on stderr, the report on stdout; the output rig is
 // written atomically, only on success. Errors: one line on stderr, status 2.
+#include "cli_common.hpp"
 #include "cmd_calibrate.hpp"
 
 #include <cmath>
@@ -24,7 +25,6 @@
 namespace beeline_cli {
 namespace {
 
-constexpr int exit_error = 2;
 constexpr double deg = 3.14159265358979323846 / 180.0;
 
 struct CalibrateArgs {
@@ -41,10 +41,6 @@ CalibrateArgs& options() {
   return o;
 }
 
-int fail(const std::string& message) {
-  std::fprintf(stderr, "beeline: error: %s\n", message.c_str());
-  return exit_error;
-}
 
 }  // namespace
 

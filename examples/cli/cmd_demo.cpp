@@ -24,6 +24,7 @@
 // fit of the local ground (what perfect disparities give; over hills this is
 // the ground the rig sees, not the horizontal), and the clearance and
 // balance of the quantised exact disparities.
+#include "cli_common.hpp"
 #include "cmd_demo.hpp"
 
 #include <spawn.h>
@@ -60,7 +61,6 @@ extern char** environ;
 namespace beeline_cli {
 namespace {
 
-constexpr int exit_error = 2;
 constexpr double pi = 3.14159265358979323846;
 constexpr double deg = pi / 180.0;
 constexpr int remap_w = 200, remap_h = 288;  // chapter Table 1
@@ -86,10 +86,6 @@ DemoArgs& args() {
   return a;
 }
 
-int fail(const std::string& message) {
-  std::fprintf(stderr, "beeline: error: %s\n", message.c_str());
-  return exit_error;
-}
 
 // ---- the scripted flight
 

@@ -1,4 +1,5 @@
 // `beeline fit`: see cmd_fit.hpp.
+#include "cli_common.hpp"
 #include "cmd_fit.hpp"
 
 #include <cmath>
@@ -19,14 +20,12 @@
 namespace beeline_cli {
 namespace {
 
-constexpr int exit_error = 2;
+using beeline_cli::exit_error;
+using beeline_cli::fail;
+
 constexpr int max_side = 4096;  // the ray table's capacity (the fits' proven bounds)
 using Rays = beeline::RayTable<max_side, max_side>;
 
-int fail(const std::string& message) {
-  std::fprintf(stderr, "beeline: error: %s\n", message.c_str());
-  return exit_error;
-}
 
 std::string number(double v, const char* fmt = "%.6g") {
   if (!std::isfinite(v)) return "null";

@@ -7,6 +7,7 @@
 //   DIR/truth_disparity.pfm             K / rho (px), NaN: no hit
 //   DIR/truth.json                      pose, local ground plane, scene, cameras, rig, layout
 // all or none (staged, then renamed). Errors: one line on stderr, status 2.
+#include "cli_common.hpp"
 #include "cmd_render.hpp"
 
 #include <chrono>
@@ -31,7 +32,6 @@
 namespace beeline_cli {
 namespace {
 
-constexpr int exit_error = 2;
 constexpr double deg = 3.14159265358979323846 / 180.0;
 const double unset = std::numeric_limits<double>::quiet_NaN();
 
@@ -63,37 +63,8 @@ RenderArgs& options() {
   return o;
 }
 
-int fail(const std::string& message) {
-  std::fprintf(stderr, "beeline: error: %s\n", message.c_str());
-  return exit_error;
-}
 
-struct Output {
-  std::string path;
-  std::vector<std::uint8_t> bytes;
-};
 
-// All outputs or none: staged as temporary files, then renamed.
-int write_all(const std::vector<Output>& outputs) {
-  std::vector<std::string> staged;
-  std::string error;
-  for (const Output& o : outputs) {
-    std::string tmp;
-    if (!beeline::io::stage_file(o.path, o.bytes.data(), o.bytes.size(), tmp, &error)) {
-      for (const std::string& t : staged) std::remove(t.c_str());
-      return fail(error);
-    }
-    staged.push_back(tmp);
-  }
-  for (std::size_t i = 0; i < outputs.size(); ++i) {
-    if (!beeline::io::commit_file(staged[i], outputs[i].path, &error)) {
-      for (std::size_t j = 0; j < i; ++j) std::remove(outputs[j].path.c_str());
-      for (std::size_t j = i + 1; j < outputs.size(); ++j) std::remove(staged[j].c_str());
-      return fail(error);
-    }
-  }
-  return 0;
-}
 
 std::string num(double v) {
   if (!std::isfinite(v)) return "null";
@@ -302,7 +273,7 @@ int run_render() {
       "  \"truth\": {\"range\": \"truth_range.pfm\", \"disparity\": \"truth_disparity.pfm\", \"pixels_hit\": " +
       std::to_string(hits) + "}\n}\n";
   outputs.push_back({base + "truth.json", std::vector<std::uint8_t>(json.begin(), json.end())});
-  if (int rc = write_all(outputs)) return rc;
+  if (int rc = write_outputs(outputs)) return rc;
 
   using ms = std::chrono::duration<double, std::milli>;
   std::printf("beeline render: %s, %dx%d x 2, supersample %d, roll %g pitch %g deg, height %g m: rays %.0f ms, "
