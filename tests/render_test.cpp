@@ -1,6 +1,7 @@
 // The synthetic coaxial world: the renderer's geometry against geometry.md
 // written again here, and the chapter's arena range test end to end
 // (raw frames -> remap -> Scharr -> SAD -> K / D -> against the truth).
+#include "support/remap_table.hpp"
 #include "beeline/sim/render.hpp"
 #include "beeline/sim/scene.hpp"
 
@@ -33,33 +34,9 @@ using namespace beeline::sim;
 constexpr double pi = 3.14159265358979323846;
 constexpr double deg = pi / 180.0;
 
-// A remap table in vectors.
-struct Table {
-  std::vector<std::uint8_t> code;
-  std::vector<std::uint32_t> rows;
-  std::vector<RemapTap> taps;
-  RemapTableView view;
-};
-
-Table make_table(const RemapCamera& cam, const RemapParams& p) {
-  Table t;
-  std::size_t n = 0;
-  EXPECT_EQ(remap_table_tap_count(cam, p, n), Status::ok);
-  t.code.resize(static_cast<std::size_t>(p.width) * static_cast<std::size_t>(p.height));
-  t.rows.resize(static_cast<std::size_t>(p.height) + 1);
-  t.taps.resize(n);
-  const RemapTableBuffer buf{t.code.data(), t.code.size(), t.rows.data(), t.rows.size(), t.taps.data(), t.taps.size()};
-  EXPECT_EQ(generate_remap_table(cam, p, buf, t.view), Status::ok);
-  return t;
-}
-
-std::vector<std::uint8_t> remap_frame(const Table& t, const std::vector<std::uint8_t>& raw) {
-  std::vector<std::uint8_t> out(static_cast<std::size_t>(t.view.width) * static_cast<std::size_t>(t.view.height));
-  EXPECT_EQ(remap(t.view, {raw.data(), t.view.raw_width, t.view.raw_height},
-                  {out.data(), t.view.width, t.view.height}),
-            Status::ok);
-  return out;
-}
+using beeline_test::make_table;
+using beeline_test::remap_frame;
+using beeline_test::Table;
 
 using Matcher = SadMatcher<256, 32>;
 

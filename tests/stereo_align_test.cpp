@@ -2,6 +2,7 @@
 // misalignment is recovered from rendered frames of a distant scene, and the
 // recovered correction restores the arena's end-to-end range accuracy.
 #if BEELINE_HAVE_NLOPT
+#include "support/remap_table.hpp"
 #include "beeline/io/stereo_align.hpp"
 
 #include <gtest/gtest.h>
@@ -136,31 +137,9 @@ TEST(StereoAlign, RecoversKnownMisalignmentFromDistantScene) {
 
 // ---------------------------------------------------------------- the arena
 
-struct Table {
-  std::vector<std::uint8_t> code;
-  std::vector<std::uint32_t> rows;
-  std::vector<RemapTap> taps;
-  RemapTableView view;
-};
-
-Table make_table(const RemapCamera& cam, const RemapParams& p) {
-  Table t;
-  std::size_t n = 0;
-  EXPECT_EQ(remap_table_tap_count(cam, p, n), Status::ok);
-  t.code.resize(static_cast<std::size_t>(p.width) * static_cast<std::size_t>(p.height));
-  t.rows.resize(static_cast<std::size_t>(p.height) + 1);
-  t.taps.resize(n);
-  const RemapTableBuffer buf{t.code.data(), t.code.size(), t.rows.data(), t.rows.size(), t.taps.data(), t.taps.size()};
-  EXPECT_EQ(generate_remap_table(cam, p, buf, t.view), Status::ok);
-  return t;
-}
-
-std::vector<std::uint8_t> remap_frame(const Table& t, const std::vector<std::uint8_t>& raw) {
-  std::vector<std::uint8_t> out(static_cast<std::size_t>(t.view.width) * static_cast<std::size_t>(t.view.height));
-  EXPECT_EQ(remap(t.view, {raw.data(), t.view.raw_width, t.view.raw_height}, {out.data(), t.view.width, t.view.height}),
-            Status::ok);
-  return out;
-}
+using beeline_test::make_table;
+using beeline_test::remap_frame;
+using beeline_test::Table;
 
 // Mean |radial error| (%) and density of the pipeline (Scharr, SAD 9 x 9,
 // 16 disparities, bidirectional) against the truth, as in render_test.cpp's
