@@ -4,6 +4,7 @@
 //   beeline synth-pair DIR [options]                a textured pair with a known shift
 //   beeline fit DISP.pfm [options]                  roll, pitch, height and clearance as JSON (cmd_fit.cpp)
 //   beeline render --scene arena|terrain -o DIR     synthetic raw frames and truth (cmd_render.cpp)
+//   beeline run FRONT REAR --rig RIG.yaml          the pipeline on one raw pair, JSON as fit (cmd_run.cpp)
 //   beeline calibrate-stereo FRONT REAR --rig RIG.yaml -o RIG.yaml   rear camera correction (cmd_calibrate.cpp)
 //
 // Every error prints one line on stderr and exits with status 2; outputs are
@@ -35,8 +36,10 @@
 #include "cli_common.hpp"
 #include "cmd_calibrate.hpp"
 #include "cmd_demo.hpp"
+#include "cmd_fly.hpp"
 #include "cmd_fit.hpp"
 #include "cmd_render.hpp"
+#include "cmd_run.hpp"
 
 namespace {
 
@@ -327,7 +330,10 @@ int main(int argc, char** argv) {
   beeline_cli::add_fit(app, fit);
   beeline_cli::add_render(app);
   beeline_cli::add_demo(app);
+  beeline_cli::add_fly(app);
+  beeline_cli::RunOptions run;
 #if BEELINE_HAVE_CALIBRATE
+  beeline_cli::add_run(app, run);
   beeline_cli::add_calibrate(app);
 #endif
   try {
@@ -346,7 +352,9 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("fit")) return beeline_cli::run_fit(fit);
   if (app.got_subcommand("render")) return beeline_cli::run_render();
   if (app.got_subcommand("demo")) return beeline_cli::run_demo();
+  if (app.got_subcommand("fly")) return beeline_cli::run_fly();
 #if BEELINE_HAVE_CALIBRATE
+  if (app.got_subcommand("run")) return beeline_cli::run_run(run);
   if (app.got_subcommand("calibrate-stereo")) return beeline_cli::run_calibrate();
 #endif
   return run_synth(synth);

@@ -19,11 +19,14 @@
 // throughout, at 15 m/s along world x.
 // The embedded pipeline, per frame (timed, apart from rendering): remap,
 // Scharr and bidirectional SAD (Pipeline<200, 288, 16>), fit_plane_ransac
-// (RansacParams defaults, seeded per frame), cylinder_clearance and
-// gorge_balance. The truth, per frame: render_truth's exact disparity-space
-// fit of the local ground (what perfect disparities give; over hills this is
-// the ground the rig sees, not the horizontal), and the clearance and
-// balance of the quantised exact disparities.
+// (seeded per frame, threshold 0.4 px) on the near field (rows with r < 1:
+// at 640 x 480 the rows beyond sample the fisheye at under 0.4 raw px per
+// row, and their disparities are 3 to 6 times noisier), cylinder_clearance
+// and gorge_balance on the whole map. The truth, per frame: render_truth's
+// exact disparity-space fit of the local ground over the same rows (what
+// perfect disparities give; over hills this is the ground the rig sees, not
+// the horizontal), and the clearance and balance of the quantised exact
+// disparities.
 #include "cli_common.hpp"
 #include "cmd_demo.hpp"
 
@@ -79,6 +82,8 @@ struct DemoArgs {
   double r_max = 1.5;
   int texture = 400;
   int uniqueness = 0;
+  double fit_r_max = 1.0;
+  double ransac_threshold_px = 0.4;
 };
 
 DemoArgs& args() {
@@ -316,6 +321,11 @@ void add_demo(CLI::App& app) {
   d->add_option("--r-max", o.r_max, "Forward viewing factor of the remap, 0.5 to 7")->capture_default_str();
   d->add_option("--texture", o.texture, "SAD texture threshold (0: off)")->capture_default_str();
   d->add_option("--uniqueness", o.uniqueness, "SAD uniqueness ratio, percent (0: off)")->capture_default_str();
+  d->add_option("--fit-r-max", o.fit_r_max,
+                "The plane fit uses the rows with r below this (the near field), 0.1 to --r-max; the truth's fit the same")
+      ->capture_default_str();
+  d->add_option("--ransac-threshold", o.ransac_threshold_px, "RANSAC inlier threshold, px (0.05 to 4)")
+      ->capture_default_str();
 }
 
 int run_demo() {
@@ -335,6 +345,12 @@ int run_demo() {
   if (!std::isfinite(o.r_max) || o.r_max < 0.5 || o.r_max > 7.0) return fail("--r-max " + num(o.r_max) + ": must be 0.5 to 7");
   if (o.texture < 0 || o.texture > 100000) return fail("--texture " + std::to_string(o.texture) + ": must be 0 to 100000");
   if (o.uniqueness < 0 || o.uniqueness > 100) return fail("--uniqueness " + std::to_string(o.uniqueness) + ": must be 0 to 100");
+  if (!std::isfinite(o.fit_r_max) || o.fit_r_max < 0.1 || o.fit_r_max > o.r_max)
+    return fail("--fit-r-max " + num(o.fit_r_max) + ": must be 0.1 to --r-max (" + num(o.r_max) + ")");
+  if (!std::isfinite(o.ransac_threshold_px) || o.ransac_threshold_px < 0.05 || o.ransac_threshold_px > 4.0)
+    return fail("--ransac-threshold " + num(o.ransac_threshold_px) + ": must be 0.05 to 4");
+  // Row k looks at r_k = r_max (k + 1/2) / H: the fit takes the rows with r_k < fit_r_max.
+  const int fit_rows = std::clamp(static_cast<int>(std::ceil(o.fit_r_max * remap_h / o.r_max - 0.5)), 1, remap_h);
   const long frames = std::max(1L, std::lround(o.seconds * o.rate_hz));
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
@@ -397,6 +413,7 @@ int run_demo() {
   std::vector<Row> rows(static_cast<std::size_t>(frames));
   std::vector<std::uint8_t> front, rear;
   std::vector<beeline::disparity_q4> truth_q4(static_cast<std::size_t>(remap_w * remap_h));
+  std::vector<beeline::disparity_q4> near_field(truth_q4.size(), beeline::disparity_border);
   const long overlay_frame = std::min(frames - 1, static_cast<long>(0.40 * static_cast<double>(frames)));
   std::vector<std::uint8_t> overlay_grey;
   std::vector<beeline::disparity_q4> overlay_disp;
@@ -421,8 +438,13 @@ int run_demo() {
     const beeline::ImageView<const beeline::disparity_q4> disp = pipeline->disparity();
     beeline::RansacParams rps;
     rps.seed = o.seed * 7919ull + static_cast<std::uint64_t>(f);
+    rps.threshold_px = static_cast<float>(o.ransac_threshold_px);
+    // The fit sees the near field only: the rows beyond are left invalid.
+    for (int k = 0; k < fit_rows; ++k)
+      std::copy(disp.row(k), disp.row(k) + remap_w, near_field.data() + static_cast<std::size_t>(k) * remap_w);
     beeline::RansacResult<double> rr;
-    const Status fs = beeline::fit_plane_ransac(disp, *rays, rng.k_m_px, rps, rr);
+    const Status fs = beeline::fit_plane_ransac(beeline::ImageView<const beeline::disparity_q4>(near_field.data(), remap_w, remap_h),
+                                                *rays, rng.k_m_px, rps, rr);
     beeline::Clearance<double> cyl;
     const Status cs = beeline::cylinder_clearance(disp, rng, cyl);
     beeline::Balance<double> bal;
@@ -454,7 +476,7 @@ int run_demo() {
     // The truth (not timed as the pipeline: the simulator's).
     t0 = std::chrono::steady_clock::now();
     sim::TruthMaps truth;
-    if (!sim::render_truth(scene, r.pose, rp, rig.baseline_m, truth)) return fail("frame " + std::to_string(f) + ": truth");
+    if (!sim::render_truth(scene, r.pose, rp, rig.baseline_m, truth, fit_rows)) return fail("frame " + std::to_string(f) + ": truth");
     r.truth = truth.fit_plane;
     const beeline::ImageView<beeline::disparity_q4> tq(truth_q4.data(), remap_w, remap_h);
     if (beeline::quantize_disparities({truth.disparity.data(), remap_w, remap_h}, tq) == Status::ok) {
@@ -502,10 +524,12 @@ int run_demo() {
   std::string md;
   std::snprintf(line, sizeof line,
                 "# beeline demo\n\n%ld frames, %.2f s of flight at %g Hz; raw %dx%d (f = %.1f px), remap %dx%d, "
-                "r_max %g (K = %.2f m px), %d disparities, SAD texture threshold %d, fit: RANSAC (fit_plane_ransac), noise %g grey levels, seed %llu.\n"
-                "Plane fitted on %ld of %ld frames. Truth: the exact disparity-space fit of the local ground.\n\n",
+                "r_max %g (K = %.2f m px), %d disparities, SAD texture threshold %d, fit: RANSAC (fit_plane_ransac, threshold %g px) "
+                "on rows 0 to %d (r < %g), noise %g grey levels, seed %llu.\n"
+                "Plane fitted on %ld of %ld frames. Truth: the exact disparity-space fit of the local ground over the same rows.\n\n",
                 frames, flight.duration, o.rate_hz, o.raw_width, o.raw_height, rig.front.model.fu, remap_w, remap_h,
-                o.r_max, rng.k_m_px, mp.num_disparities, o.texture, o.noise, o.seed, fitted, frames);
+                o.r_max, rng.k_m_px, mp.num_disparities, o.texture, o.ransac_threshold_px, fit_rows - 1, o.fit_r_max, o.noise,
+                o.seed, fitted, frames);
   md += line;
   md += "| error | RMS | bias | max abs | frames |\n|---|---|---|---|---|\n";
   const auto stat_row = [&](const char* name, const Stat& s) {

@@ -23,8 +23,8 @@ namespace {
 using beeline_cli::exit_error;
 using beeline_cli::fail;
 
-constexpr int max_side = 4096;  // the ray table's capacity (the fits' proven bounds)
-using Rays = beeline::RayTable<max_side, max_side>;
+constexpr int max_side = fit_max_side;
+using Rays = FitRays;
 
 
 std::string number(double v, const char* fmt = "%.6g") {
@@ -99,22 +99,30 @@ int run_fit(const FitOptions& o) {
   if (Status s = beeline::quantize_disparities({pfm.pixels.data(), pfm.width, pfm.height}, dv); s != Status::ok)
     return fail(o.disparity + ": " + to_string(s) + (s == Status::too_large ? " (disparities of 2048 px or more)" : ""));
   const beeline::ImageView<const beeline::disparity_q4> map = dv;
+  const Status st = fit_and_print(map, *rays, rng, o.ransac, o.seed);
+  if (st != Status::ok) return fail("fit " + o.disparity + ": " + to_string(st));
+  return 0;
+}
 
+beeline::Status fit_and_print(beeline::ImageView<const beeline::disparity_q4> map, const FitRays& rays,
+                              const beeline::Ranging<double>& rng, bool ransac, unsigned long long seed) {
+  using beeline::Status;
   long valid = 0;
-  for (beeline::disparity_q4 d : disp) valid += d >= 0 ? 1 : 0;
+  for (int k = 0; k < map.height; ++k)
+    for (int c = 0; c < map.width; ++c) valid += map(c, k) >= 0 ? 1 : 0;
 
   beeline::PlaneEstimate<double> est;
   long inliers = 0;
-  Status st;
-  if (o.ransac) {
+  Status st = Status::ok;
+  if (ransac) {
     beeline::RansacParams p;
-    p.seed = o.seed;
+    p.seed = seed;
     beeline::RansacResult<double> r;
-    st = beeline::fit_plane_ransac(map, *rays, rng.k_m_px, p, r);
+    st = beeline::fit_plane_ransac(map, rays, rng.k_m_px, p, r);
     est = r.plane;
     inliers = r.inliers;
   } else {
-    st = beeline::fit_plane_guarded(map, *rays, rng.k_m_px, beeline::PlaneFitParams{}, est);
+    st = beeline::fit_plane_guarded(map, rays, rng.k_m_px, beeline::PlaneFitParams{}, est);
     inliers = est.points;  // the closed form uses every valid pixel the censoring guard keeps
   }
   beeline::Clearance<double> cyl;
@@ -128,10 +136,9 @@ int run_fit(const FitOptions& o) {
       ok ? number(est.roll_rad * deg).c_str() : "null", ok ? number(est.pitch_rad * deg).c_str() : "null",
       ok ? number(est.height_m).c_str() : "null", ok ? number(est.residual_px).c_str() : "null", valid,
       ok ? inliers : 0L, cs == Status::ok && cyl.valid ? number(cyl.radius_m).c_str() : "null",
-      beeline::clearance_default_support, o.ransac ? "ransac" : "closed_form", number(rng.k_m_px).c_str(),
+      beeline::clearance_default_support, ransac ? "ransac" : "closed_form", number(rng.k_m_px).c_str(),
       status_name(st));
-  if (!ok) return fail("fit " + o.disparity + ": " + to_string(st));
-  return 0;
+  return st;
 }
 
 }  // namespace beeline_cli

@@ -15,6 +15,10 @@
 //   geometry/plane_fit_3d.hpp  the chapter's 3D total-least-squares fit (comparison)
 //   geometry/ransac.hpp        RANSAC in disparity space (3-point minimal solve, MSAC, refits)
 //   pipeline.hpp               one frame end to end, with static buffers
+//   control/pid.hpp            PID: derivative on measurement, anti-windup, limits, bumpless engage
+//   control/pid_q16.hpp        the same PID in Q16.16 fixed point
+//   control/guidance.hpp       terrain following, repulsion from the cylinder, gorge centring
+//   control/flight_control.hpp the cascades of Fig. 12 and the collapsed variant, one config struct
 #pragma once
 
 #include "beeline/core/fixed_point.hpp"
@@ -34,3 +38,8 @@
 #include "beeline/geometry/ransac.hpp"
 #include "beeline/geometry/rays.hpp"
 #include "beeline/pipeline.hpp"
+
+#include "beeline/control/flight_control.hpp"
+#include "beeline/control/guidance.hpp"
+#include "beeline/control/pid.hpp"
+#include "beeline/control/pid_q16.hpp"

@@ -215,6 +215,15 @@ cli_bad_demo(texture_negative --texture -5)
 cli_bad_demo(unknown_option --bogus)
 cli_run(bad_demo_output_is_a_file 2 ARGS demo -o ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt STDERR_LINES 1 STDOUT_LINES 0)
 
+# ---- beeline fly: a short run of the closed-loop protocol with the perfect estimate (the
+# pipeline's run is the unit test ClosedLoop.ProtocolThroughThePipelineMeetsTheGoals), and bad options
+cli_run(fly_short 0 ARGS fly -o ${_w}/fly --engagements 2 --seconds 2 --vision perfect)
+cli_run(bad_fly_engagements 2 ARGS fly -o ${_w}/fly_bad --engagements 0 STDERR_LINES 1 STDOUT_LINES 0
+        NO_FILES ${_w}/fly_bad/fly.csv)
+cli_run(bad_fly_layout 2 ARGS fly -o ${_w}/fly_bad --layout sideways STDERR_LINES 1 STDOUT_LINES 0
+        NO_FILES ${_w}/fly_bad/fly.csv)
+cli_run(bad_fly_rate 2 ARGS fly -o ${_w}/fly_bad --rate -3 STDERR_LINES 1 STDOUT_LINES 0 NO_FILES ${_w}/fly_bad/fly.csv)
+
 # ---- calibrate-stereo (cmd_calibrate.cpp): a known rear misalignment recovered from rendered frames of a
 # distant scene, and the bad inputs. The frames: terrain 10 m below with a 1 mm baseline, i.e. parallax
 # b / rho <= 1e-4 rad, the same as a 0.2 m baseline 2 km up (the scenes are scale-free but for the baseline).
@@ -290,3 +299,62 @@ cli_bad_calib(output_folder_missing ${_cf} ${_cr} --rig ${_cw}/rig.yaml -o ${_cw
 cli_run(bad_calib_keeps_old_output 2 ARGS calibrate-stereo ${_cf} ${_cr}
         --rig ${PROJECT_SOURCE_DIR}/examples/rigs/reference.yaml -o ${_cw}/rig.yaml
         STDERR_LINES 1 STDOUT_LINES 0 KEEP_FILES ${_cw}/rig.yaml REQUIRES cli_calib_frames)
+
+
+# ---- beeline run (cmd_run.cpp): the pipeline on one rendered raw pair (terrain 640 x 480, f = 150 px,
+# the demo's layout with r_max 1.5), its JSON against the renderer's exact fit of the ground (truth.json),
+# and against `beeline fit` on the disparities it wrote; then the bad inputs.
+set(_rw ${_w}/run)
+file(MAKE_DIRECTORY ${_rw})
+file(WRITE ${_rw}/rig.yaml "cam0:
+  camera_model: pinhole
+  distortion_model: equidistant
+  intrinsics: [150.0, 150.0, 319.5, 239.5]
+  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]
+  resolution: [640, 480]
+cam1:
+  camera_model: pinhole
+  distortion_model: equidistant
+  intrinsics: [150.0, 150.0, 319.5, 239.5]
+  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]
+  resolution: [640, 480]
+  T_cn_cnm1:
+  - [1.0, 0.0, 0.0, 0.0]
+  - [0.0, 1.0, 0.0, 0.0]
+  - [0.0, 0.0, 1.0, 0.2]
+  - [0.0, 0.0, 0.0, 1.0]
+beeline:
+  remap:
+    r_max: 1.5
+")
+add_executable(beeline_json_near json_near.cpp)
+target_link_libraries(beeline_json_near PRIVATE nlohmann_json::nlohmann_json)
+target_compile_options(beeline_json_near PRIVATE ${BEELINE_WARNINGS})
+cli_run(run_frames 0 ARGS render --scene terrain -o ${_rw}/frames --width 640 --height 480 --supersample 1 --noise 2
+        --r-max 1.5 --roll-deg 4 --pitch-deg -2 --height-m 10 STDOUT_LINES 1 STDERR_LINES 0 SETUP cli_run_frames)
+add_test(NAME cli_run_ransac COMMAND sh -c "\"$1\" run \"$2/frames/front.png\" \"$2/frames/rear.png\" --rig \"$2/rig.yaml\" --ransac --texture 400 --disparity \"$2/disp.pfm\" --remapped \"$2/remapped.png\" > \"$2/run.json\""
+         sh ${_cli} ${_rw})
+set_tests_properties(cli_run_ransac PROPERTIES FIXTURES_REQUIRED cli_run_frames FIXTURES_SETUP cli_run_json)
+# At 640 x 480 the far rows are blurred and the truth fits every ground pixel while the estimate fits the
+# valid ones (the README's demo section): about 1 deg roll, 2 deg pitch and 4 % height off here.
+add_test(NAME cli_run_against_truth COMMAND beeline_json_near ${_rw}/run.json ${_rw}/frames/truth.json
+         roll_deg=local_plane.fit.roll_deg~2 pitch_deg=local_plane.fit.pitch_deg~3 height_m=local_plane.fit.height_m~6%)
+set_tests_properties(cli_run_against_truth PROPERTIES FIXTURES_REQUIRED cli_run_json)
+# The same map through `beeline fit` gives the same JSON, byte for byte.
+add_test(NAME cli_run_same_as_fit COMMAND sh -c "\"$1\" fit \"$2/disp.pfm\" --r-max 1.5 --ransac --seed 1 > \"$2/fit.json\" && cmp \"$2/fit.json\" \"$2/run.json\""
+         sh ${_cli} ${_rw})
+set_tests_properties(cli_run_same_as_fit PROPERTIES FIXTURES_REQUIRED cli_run_json)
+set(_rf ${_rw}/frames/front.png)
+set(_rr ${_rw}/frames/rear.png)
+function(cli_bad_run name)
+  cli_run(bad_run_${name} 2 ARGS run ${ARGN} STDERR_LINES 1 STDOUT_LINES 0 NO_FILES ${_rw}/bad.pfm REQUIRES cli_run_frames)
+endfunction()
+cli_bad_run(no_rig ${_rf} ${_rr} --disparity ${_rw}/bad.pfm)
+cli_bad_run(rig_missing ${_rf} ${_rr} --rig ${_rw}/none.yaml --disparity ${_rw}/bad.pfm)
+cli_bad_run(rig_not_yaml ${_rf} ${_rr} --rig ${_rf} --disparity ${_rw}/bad.pfm)
+cli_bad_run(frame_missing ${_rw}/none.png ${_rr} --rig ${_rw}/rig.yaml --disparity ${_rw}/bad.pfm)
+cli_bad_run(frame_not_image ${_rw}/rig.yaml ${_rr} --rig ${_rw}/rig.yaml --disparity ${_rw}/bad.pfm)
+# The reference rig is 1280 x 960: the frames do not fit it.
+cli_bad_run(frame_size ${_rf} ${_rr} --rig ${PROJECT_SOURCE_DIR}/examples/rigs/reference.yaml --disparity ${_rw}/bad.pfm)
+cli_bad_run(texture ${_rf} ${_rr} --rig ${_rw}/rig.yaml --texture -5 --disparity ${_rw}/bad.pfm)
+cli_bad_run(output_folder_missing ${_rf} ${_rr} --rig ${_rw}/rig.yaml --disparity ${_rw}/no/such/bad.pfm)

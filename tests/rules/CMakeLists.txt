@@ -40,6 +40,22 @@ foreach(compiler IN ITEMS GXX CLANGXX)
   endif()
 endforeach()
 
+# The flight controller's float path: no double promotion; with g++ also every
+# unsuffixed literal single precision (clang has no -fsingle-precision-constant).
+foreach(compiler IN ITEMS GXX CLANGXX)
+  if(BEELINE_${compiler})
+    string(TOLOWER ${compiler} cname)
+    set(_spc "")
+    if(compiler STREQUAL "GXX")
+      set(_spc -fsingle-precision-constant)
+    endif()
+    add_test(NAME rules.control_float_path.${cname}
+      COMMAND ${BEELINE_${compiler}} -std=c++17 -fsyntax-only -Wall -Wextra -Wpedantic -Wconversion -Wshadow
+        -Wdouble-promotion -Wfloat-conversion ${_spc} -Werror -fno-exceptions -fno-rtti
+        -I${BEELINE_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/control_float_path.cpp)
+  endif()
+endforeach()
+
 add_test(NAME rules.no_forbidden_constructs
   COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${BEELINE_INCLUDE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/forbidden_constructs.cmake)
 

@@ -22,7 +22,9 @@ enum class Status : unsigned char {
   too_few_points,       // a fit with fewer than 3 usable points
   degenerate_support,   // the points do not constrain a plane (e.g. all in one column)
   non_finite,           // a NaN or infinity in a float input
-  plane_at_infinity     // all disparities zero: the plane is at infinity, no height
+  plane_at_infinity,    // all disparities zero: the plane is at infinity, no height
+  bad_time_step,        // a controller's time step is not positive and finite
+  inverted_limits       // a lower limit above its upper limit
 };
 
 constexpr const char* to_string(Status s) noexcept {
@@ -46,6 +48,8 @@ constexpr const char* to_string(Status s) noexcept {
     case Status::degenerate_support: return "degenerate support: the points do not constrain a plane";
     case Status::non_finite: return "non-finite value in a float input";
     case Status::plane_at_infinity: return "all disparities zero: plane at infinity, no height";
+    case Status::bad_time_step: return "time step must be positive and finite";
+    case Status::inverted_limits: return "lower limit above upper limit";
   }
   return "unknown status";
 }

@@ -365,8 +365,8 @@ struct TruthMaps {
   std::vector<float> disparity;  // K / rho (px), NaN: no hit
   std::vector<std::uint8_t> ground;  // 1 where the hit is the ground
   LocalPlane scene_plane;  // Scene::ground_plane under the pose
-  LocalPlane fit_plane;    // exact disparity-space fit over the ground pixels
-  std::size_t ground_pixels = 0;
+  LocalPlane fit_plane;    // exact disparity-space fit over the ground pixels (of rows < fit_rows)
+  std::size_t ground_pixels = 0;  // ground pixels in the fit
 };
 
 // The remapped pixel's body ray f = [r_k, sin psi_c, cos psi_c] (geometry.md).
@@ -378,8 +378,10 @@ inline Vec3 remap_ray(const RemapParams& p, int c, int k) noexcept {
   return {r, std::sin(psi), std::cos(psi)};
 }
 
+// fit_rows: the fit uses rows 0 .. fit_rows - 1, the near field a caller's
+// fit is restricted to (-1: every row); the maps always cover every row.
 inline bool render_truth(const Scene& scene, const RenderPose& pose, const RemapParams& p, double baseline_m,
-                         TruthMaps& t) {
+                         TruthMaps& t, int fit_rows = -1) {
   Vec3 o;
   if (!scene.origin(pose, o) || p.width <= 0 || p.height <= 0 || !(p.r_max > 0.0)) return false;
   const Rot3 wb = body_to_world(pose.roll_rad, pose.pitch_rad);
@@ -405,6 +407,7 @@ inline bool render_truth(const Scene& scene, const RenderPose& pose, const Remap
       t.disparity[i] = static_cast<float>(t.k_m_px / hit.t);
       if (!scene.is_ground(hit.surface)) continue;
       t.ground[i] = 1;
+      if (fit_rows >= 0 && k >= fit_rows) continue;
       ++t.ground_pixels;
       const double fv[3] = {f.x, f.y, f.z};
       for (int a = 0; a < 3; ++a) {

@@ -1,0 +1,196 @@
+// The cascades and guidance (control/flight_control.hpp, control/guidance.hpp):
+// signs, bumpless engagement, vision loss, bad configuration; and the closed
+// loop on the simulated trainer (sim/aircraft.hpp) with a perfect vision
+// estimate, which checks the control alone, fast, over all 18 engagements.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "beeline/control/flight_control.hpp"
+#include "beeline/control/guidance.hpp"
+#include "beeline/sim/closed_loop.hpp"
+
+namespace {
+
+using beeline::ControlInputs;
+using beeline::ControlLayout;
+using beeline::FlightControlConfig;
+using beeline::FlightController;
+using beeline::Status;
+
+ControlInputs<double> level(double height = 10.0) {
+  ControlInputs<double> in;
+  in.vision_fresh = true;
+  in.vision_valid = true;
+  in.height_m = height;
+  return in;
+}
+
+TEST(FlightControl, BadConfigurationGivesAClearStatus) {
+  FlightController<double> c;
+  EXPECT_EQ(c.engage(level(), 0, 0), Status::not_configured);
+  FlightControlConfig<double> cfg;
+  cfg.control_period_s = -0.01;
+  EXPECT_EQ(c.configure(cfg), Status::bad_time_step);
+  cfg = FlightControlConfig<double>{};
+  cfg.vision_period_s = 0.001;  // faster than the control loop
+  EXPECT_EQ(c.configure(cfg), Status::bad_time_step);
+  cfg = FlightControlConfig<double>{};
+  cfg.pitch_rad_to_rate_rad_s.output_min = 2.0;  // inverted limits in one loop
+  EXPECT_EQ(c.configure(cfg), Status::inverted_limits);
+  cfg = FlightControlConfig<double>{};
+  cfg.guidance.safe_radius_m = 12.0;  // the ground below would always repel
+  EXPECT_EQ(c.configure(cfg), Status::bad_parameter);
+  EXPECT_FALSE(c.configured());
+  EXPECT_EQ(c.update(level()).aileron_rad, 0.0);
+}
+
+TEST(FlightControl, SignsOfBothCascadesAndTheCollapsedVariant) {
+  for (ControlLayout layout : {ControlLayout::cascade, ControlLayout::collapsed}) {
+    FlightControlConfig<double> cfg;
+    cfg.layout = layout;
+    FlightController<double> c;
+    ASSERT_EQ(c.configure(cfg), Status::ok);
+    ControlInputs<double> in = level(7.0);  // 3 m low
+    in.roll_rad = -0.3;                     // left wing down
+    ASSERT_EQ(c.engage(in, 0.0, 0.0), Status::ok);
+    beeline::ControlOutputs<double> o;
+    for (int k = 0; k < 30; ++k) {
+      in.vision_fresh = k % 7 == 0;
+      o = c.update(in);
+    }
+    EXPECT_GT(o.aileron_rad, 0.05) << "roll right";
+    EXPECT_LT(o.elevator_rad, -0.05) << "nose up (trailing edge up)";
+    EXPECT_GT(o.pitch_command_rad, 0.1);
+    EXPECT_TRUE(o.vision_ok);
+  }
+  // The collapsed variant's D term is the IMU rate: rolling right at the setpoint calls for left aileron.
+  FlightControlConfig<double> cfg;
+  cfg.layout = ControlLayout::collapsed;
+  FlightController<double> c;
+  ASSERT_EQ(c.configure(cfg), Status::ok);
+  ControlInputs<double> in = level();
+  ASSERT_EQ(c.engage(in, 0.0, 0.0), Status::ok);
+  in.roll_rate_rad_s = 1.0;
+  in.vision_fresh = false;
+  double a = 0;
+  for (int k = 0; k < 50; ++k) a = c.update(in).aileron_rad;
+  EXPECT_NEAR(a, -cfg.roll_rad_to_aileron_rad.kd_s * 1.0, 0.02);
+}
+
+// Engagement from the pilot's surfaces: the outputs continue from them (the
+// first step starts from the pilot's values) and no step moves a surface
+// faster than its slew limit, although the laws want full deflection.
+TEST(FlightControl, EngagementIsBumpless) {
+  for (ControlLayout layout : {ControlLayout::cascade, ControlLayout::collapsed}) {
+    FlightControlConfig<double> cfg;
+    cfg.layout = layout;
+    FlightController<double> c;
+    ASSERT_EQ(c.configure(cfg), Status::ok);
+    ControlInputs<double> in = level(20.0);  // far off: the laws want full surfaces
+    in.roll_rad = 0.4;
+    in.pitch_rad = -0.2;
+    in.roll_rate_rad_s = 0.2;
+    in.pitch_rate_rad_s = -0.1;
+    ASSERT_EQ(c.engage(in, 0.12, -0.08), Status::ok);
+    double a = 0.12, e = -0.08;
+    const double step = 4.0 * cfg.control_period_s + 1e-12;  // slew 4 rad/s
+    for (int k = 0; k < 100; ++k) {
+      in.vision_fresh = k % 7 == 0;
+      const beeline::ControlOutputs<double>& o = c.update(in);
+      ASSERT_LE(std::fabs(o.aileron_rad - a), step) << k;
+      ASSERT_LE(std::fabs(o.elevator_rad - e), step) << k;
+      a = o.aileron_rad;
+      e = o.elevator_rad;
+    }
+  }
+}
+
+TEST(FlightControl, VisionLossHoldsRatesOnTheImu) {
+  FlightControlConfig<double> cfg;
+  FlightController<double> c;
+  ASSERT_EQ(c.configure(cfg), Status::ok);
+  ControlInputs<double> in = level(12.0);
+  ASSERT_EQ(c.engage(in, 0, 0), Status::ok);
+  c.update(in);
+  in.vision_valid = false;
+  in.roll_rate_rad_s = 0.5;
+  beeline::ControlOutputs<double> o;
+  for (int k = 0; k < 20; ++k) o = c.update(in);
+  EXPECT_FALSE(o.vision_ok);
+  EXPECT_EQ(o.roll_rate_command_rad_s, 0.0);
+  EXPECT_LT(o.aileron_rad, 0.0);  // damping the roll rate
+  in.vision_valid = true;  // back: re-engaged from the state, outputs continue
+  const double before = o.aileron_rad;
+  o = c.update(in);
+  EXPECT_TRUE(o.vision_ok);
+  EXPECT_LE(std::fabs(o.aileron_rad - before), 4.0 * cfg.control_period_s + 1e-12);
+  // Stale: older than the timeout counts as lost.
+  in.vision_age_s = 1.0;
+  EXPECT_FALSE(c.update(in).vision_ok);
+}
+
+TEST(Guidance, RepulsionAndGorgeCentring) {
+  beeline::GuidanceConfig<double> g;
+  g.safe_radius_m = 6.0;
+  g.repulsion_m_per_m = 1.5;
+  g.max_repulsion_m = 4.0;
+  g.gorge_centring = true;
+  beeline::Guidance<double> gd;
+  ASSERT_EQ(gd.configure(g, 1.0 / 15), Status::ok);
+  beeline::GuidanceInputs<double> in;
+  in.clearance_valid = true;
+  in.cylinder_radius_m = 8.0;  // clear
+  EXPECT_DOUBLE_EQ(gd.update(in).height_setpoint_m, 10.0);
+  in.cylinder_radius_m = 5.0;  // 1 m inside: +1.5 m
+  EXPECT_DOUBLE_EQ(gd.update(in).height_setpoint_m, 11.5);
+  in.cylinder_radius_m = 1.0;  // capped
+  EXPECT_DOUBLE_EQ(gd.update(in).height_setpoint_m, 14.0);
+  in.clearance_valid = false;
+  EXPECT_DOUBLE_EQ(gd.update(in).height_setpoint_m, 10.0);
+  // The centreline 2 m to the right: bank right; to the left: bank left.
+  in.balance_valid = true;
+  in.gorge_offset_m = 2.0;
+  gd.reset();
+  beeline::GuidanceOutput<double> o = gd.update(in);
+  EXPECT_TRUE(o.centring);
+  EXPECT_GT(o.roll_setpoint_rad, 0.0);
+  gd.reset();
+  in.gorge_offset_m = -2.0;
+  EXPECT_LT(gd.update(in).roll_setpoint_rad, 0.0);
+  g.height_setpoint_m = -1;
+  EXPECT_EQ(gd.configure(g, 0.1), Status::bad_parameter);
+}
+
+// The control alone: the protocol with a perfect (but late, 15 Hz) estimate
+// of the ground plane, all 18 engagements, gusts and IMU errors on. Limits:
+// the goals with a margin for the real vision to spend.
+TEST(ClosedLoop, ProtocolWithPerfectVision) {
+  namespace sim = beeline::sim;
+  sim::ProtocolSetup ps;
+  const std::vector<sim::Engagement> engs = sim::protocol_engagements(ps);
+  ASSERT_EQ(engs.size(), 18u);
+  for (const sim::Engagement& e : engs) {
+    EXPECT_GE(e.height_m, 5.0);
+    EXPECT_LE(e.height_m, 25.0);
+    EXPECT_GE(std::fabs(e.height_m - 10.0), 2.0);
+  }
+  sim::TerrainScene scene(sim::protocol_terrain(1, 0));
+  sim::FlightSetup fs;
+  fs.source = sim::VisionSource::perfect;
+  for (ControlLayout layout : {ControlLayout::cascade, ControlLayout::collapsed}) {
+    fs.control.layout = layout;
+    std::vector<sim::FlightResult> rs;
+    for (const sim::Engagement& e : engs) rs.push_back(sim::fly(scene, nullptr, fs, e));
+    const sim::ProtocolSummary m = sim::summarise(rs, fs.control_hz);
+    std::printf("perfect vision, %s: response %.2f s +- %.2f s (2 sigma), max %.2f s; steady-state %.3f m; reached %d/%d\n",
+                layout == ControlLayout::cascade ? "cascade" : "collapsed", m.response_mean_s, m.response_2sigma_s,
+                m.response_max_s, m.steady_error_m, m.reached, m.engagements);
+    EXPECT_EQ(m.crashed, 0);
+    EXPECT_EQ(m.reached, 18);
+    EXPECT_LE(m.response_mean_s, 1.45);
+    EXPECT_LE(m.steady_error_m, 0.45);
+  }
+}
+
+}  // namespace

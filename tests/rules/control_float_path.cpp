@@ -1,0 +1,46 @@
+// The flight controller's single-precision path, instantiated for float:
+// compiled by the rules test rules.control_float_path with -Wdouble-promotion
+// -Wfloat-conversion -fsingle-precision-constant -Werror (and the project's
+// warnings), so that no double arithmetic hides in what firmware runs. The
+// fixed-point PID is compiled alongside (its configure() is float start-up code).
+#include "beeline/control/flight_control.hpp"
+#include "beeline/control/guidance.hpp"
+#include "beeline/control/pid.hpp"
+#include "beeline/control/pid_q16.hpp"
+
+namespace {
+beeline::FlightController<float> cascade, collapsed;
+beeline::PidQ16 fixed;
+}  // namespace
+
+int main() {
+  using beeline::Status;
+  int bad = 0;
+  beeline::FlightControlConfig<float> c;
+  bad += cascade.configure(c) != Status::ok;
+  c.layout = beeline::ControlLayout::collapsed;
+  c.guidance.gorge_centring = true;
+  c.guidance.safe_radius_m = 5.0f;
+  bad += collapsed.configure(c) != Status::ok;
+  beeline::ControlInputs<float> in;
+  in.vision_fresh = true;
+  in.vision_valid = true;
+  in.height_m = 12.0f;
+  in.guidance.clearance_valid = true;
+  in.guidance.cylinder_radius_m = 4.0f;
+  bad += cascade.engage(in, 0.1f, -0.1f) != Status::ok;
+  bad += collapsed.engage(in, 0.1f, -0.1f) != Status::ok;
+  float sum = 0.0f;
+  for (int k = 0; k < 10; ++k) {
+    sum += cascade.update(in).elevator_rad;
+    sum += collapsed.update(in).aileron_rad;
+  }
+  beeline::Pid<float> pid;
+  bad += pid.configure(beeline::PidGains<float>{}, 0.01f) != Status::ok;
+  pid.engage(1.0f, 0.5f, 0.2f, 0.1f);
+  sum += pid.update(1.0f, 0.4f) + pid.update_with_rate(1.0f, 0.4f, 0.2f);
+  bad += fixed.configure(beeline::PidGains<float>{}, 0.01f) != Status::ok;
+  fixed.engage(beeline::to_q16(1.0f), 0, 0, 0);
+  sum += beeline::from_q16(fixed.update(beeline::to_q16(1.0f), 0));
+  return bad + (sum > 1e6f ? 1 : 0);
+}
