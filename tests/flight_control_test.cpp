@@ -45,6 +45,35 @@ TEST(FlightControl, BadConfigurationGivesAClearStatus) {
   EXPECT_EQ(c.update(level()).aileron_rad, 0.0);
 }
 
+TEST(FlightControl, SetpointsChangeInFlight) {
+  FlightController<double> c;
+  EXPECT_EQ(c.set_setpoints(10.0, 0.0), Status::not_configured);
+  FlightControlConfig<double> cfg;
+  cfg.guidance.safe_radius_m = 4.0;
+  ASSERT_EQ(c.configure(cfg), Status::ok);
+  EXPECT_EQ(c.set_setpoints(NAN, 0.0), Status::non_finite);
+  EXPECT_EQ(c.set_setpoints(10.0, INFINITY), Status::non_finite);
+  EXPECT_EQ(c.set_setpoints(-1.0, 0.0), Status::bad_parameter);
+  EXPECT_EQ(c.set_setpoints(3.0, 0.0), Status::bad_parameter) << "below the repulsion radius";
+  EXPECT_EQ(c.set_setpoints(10.0, 1.6), Status::bad_parameter) << "beyond +-1.5 rad";
+  EXPECT_DOUBLE_EQ(c.config().guidance.height_setpoint_m, 10.0) << "a refused setpoint leaves the old one";
+  // Level at the setpoint: no command; then a 0.4 rad roll setpoint and a
+  // height setpoint 3 m up call for right aileron and nose up.
+  ControlInputs<double> in = level(10.0);
+  ASSERT_EQ(c.engage(in, 0.0, 0.0), Status::ok);
+  beeline::ControlOutputs<double> o = c.update(in);
+  EXPECT_NEAR(o.aileron_rad, 0.0, 1e-9);
+  ASSERT_EQ(c.set_setpoints(13.0, 0.4), Status::ok);
+  for (int k = 0; k < 30; ++k) {
+    in.vision_fresh = k % 7 == 0;
+    o = c.update(in);
+  }
+  EXPECT_DOUBLE_EQ(o.height_setpoint_m, 13.0);
+  EXPECT_DOUBLE_EQ(o.roll_setpoint_rad, 0.4);
+  EXPECT_GT(o.aileron_rad, 0.05) << "roll right";
+  EXPECT_LT(o.elevator_rad, -0.05) << "nose up (trailing edge up)";
+}
+
 TEST(FlightControl, SignsOfBothCascadesAndTheCollapsedVariant) {
   for (ControlLayout layout : {ControlLayout::cascade, ControlLayout::collapsed}) {
     FlightControlConfig<double> cfg;

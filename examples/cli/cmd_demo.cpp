@@ -6,17 +6,23 @@
 // The rig: sim/render.hpp's default_rig at the chosen raw size (640 x 480 by
 // default: the equidistant fisheye with f = 300 px x 480 / 960 = 150 px),
 // 200 mm baseline, no supersampling, 2 grey levels of sensor noise, rendered
-// on 2 threads. The renderer has no yaw, so the "banked turn" is a roll
-// manoeuvre along the track with a lateral drift (sideslip), and the path is
-// a smooth function of time (no controller yet):
-//   run-in        0 .. 15 %   descending from 14 m to 10 m above the ground
+// on 2 threads. By default the loop is closed: sim/closed_loop.hpp's fly
+// flies sim/aircraft.hpp's trainer from 14 m with control/flight_control.hpp
+// (cascade, setpoint 10 m), which sees each frame's estimate one frame late.
+// The phases, by time:
+//   run-in        0 .. 15 %   the descent from 14 m to 10 m
 //   terrain       15 .. 50 %  10 m above the ground over the hills and the ridge
-//                             (flights of 6 s or more; shorter ones: hills only),
-//                             pitch following half the slope
-//   banked turn   50 .. 70 %  roll to 25 deg and back, drifting 5 m right
-//   gorge         70 .. 100 % between the walls, drifting back to the centreline
-// with a 1.5 deg, 0.6 Hz roll wobble and a 1 deg, 0.4 Hz pitch wobble
-// throughout, at 15 m/s along world x.
+//                             (flights of 6 s or more; shorter ones: hills only)
+//   banked turn   50 .. 70 %  an S: roll setpoint 25 deg right, then left
+//   gorge         70 .. 100 % between the walls, with the guidance's gorge centring
+// The renderer has no yaw: it looks along +x whatever the heading. Outside
+// the turn and the gorge, a stand-in for the autopilot's navigation holds the
+// track on the simulator's heading and cross-track position (the vision
+// system gives no heading). --scripted flies the former scripted path
+// instead, a smooth function of time at 15 m/s along x: the descent, pitch
+// following half the slope, roll to 25 deg and back drifting 5 m right, then
+// back to the centreline, with a 1.5 deg, 0.6 Hz roll wobble and a 1 deg,
+// 0.4 Hz pitch wobble.
 // The embedded pipeline, per frame (timed, apart from rendering): remap,
 // Scharr and bidirectional SAD (Pipeline<200, 288, 16>), fit_plane_ransac
 // (seeded per frame, threshold 0.4 px) on the near field (rows with r < 1:
@@ -56,6 +62,7 @@
 #include "beeline/io/image_io.hpp"
 #include "beeline/pipeline.hpp"
 #include "beeline/remap/generate.hpp"
+#include "beeline/sim/closed_loop.hpp"
 #include "beeline/sim/render.hpp"
 #include "beeline/sim/scene.hpp"
 
@@ -84,6 +91,7 @@ struct DemoArgs {
   int uniqueness = 0;
   double fit_r_max = 1.0;
   double ransac_threshold_px = 0.4;
+  bool scripted = false;
 };
 
 DemoArgs& args() {
@@ -162,6 +170,8 @@ struct Row {
   double roll = NAN, pitch = NAN, height = NAN;  // estimate (rad, m)
   long points = 0, inliers = 0, valid = 0;
   double render_ms = 0, truth_ms = 0, match_ms = 0, fit_ms = 0;
+  // Closed loop: the aircraft and the controller at exposure (NaN when scripted).
+  double aileron = NAN, elevator = NAN, heading = NAN, airspeed = NAN, height_setpoint = NAN;
 };
 
 const char* status_name(beeline::Status s) {
@@ -304,8 +314,8 @@ void add_demo(CLI::App& app) {
   DemoArgs& o = args();
   CLI::App* d = app.add_subcommand(
       "demo",
-      "Fly a scripted path through the synthetic world (run-in, terrain following at 10 m, banked turn, gorge) with "
-      "the embedded pipeline on every frame; writes DIR/demo.csv, DIR/attitude_height.png, DIR/clearance.png, "
+      "Fly the synthetic world (run-in, terrain following at 10 m, banked turn, gorge) in closed loop with the "
+      "flight controller, the embedded pipeline on every frame as its input; writes DIR/demo.csv, DIR/attitude_height.png, DIR/clearance.png, "
       "DIR/disparity_overlay.png, DIR/summary.md (also printed)");
   d->add_option("-o,--output", o.out, "Output folder (created)")->capture_default_str();
   d->add_option("--seconds", o.seconds, "Flight time, s (0.1 to 600)")->capture_default_str();
@@ -326,6 +336,9 @@ void add_demo(CLI::App& app) {
       ->capture_default_str();
   d->add_option("--ransac-threshold", o.ransac_threshold_px, "RANSAC inlier threshold, px (0.05 to 4)")
       ->capture_default_str();
+  d->add_flag("--scripted", o.scripted,
+              "Fly the scripted path (the poses a smooth function of time) instead of closing the loop through the "
+              "flight controller");
 }
 
 int run_demo() {
@@ -419,21 +432,20 @@ int run_demo() {
   std::vector<beeline::disparity_q4> overlay_disp;
   const bool tty = isatty(fileno(stderr)) != 0;
   const long every = std::max(1L, std::lround(o.rate_hz));
-  for (long f = 0; f < frames; ++f) {
-    Row& r = rows[static_cast<std::size_t>(f)];
-    r.t = static_cast<double>(f) / o.rate_hz;
-    r.phase = flight.phase(r.t);
-    r.pose = flight.pose(scene, r.t);
+  // One frame at r.pose: render, the embedded pipeline (timed), the truth.
+  // Returns an empty string, or what failed.
+  const auto process = [&](long f, Row& r) -> std::string {
     ro.noise_seed = o.seed * 1000003ull + static_cast<std::uint64_t>(f);
     auto t0 = std::chrono::steady_clock::now();
     if (!renderer.render(scene, r.pose, ro, front, rear))
-      return fail("frame " + std::to_string(f) + ": the scripted pose is not possible in the scene");
+      return "frame " + std::to_string(f) + ": the pose (x " + num(r.pose.x_m) + " m, y " + num(r.pose.y_m) + " m, " +
+             num(r.pose.height_m) + " m up) is not possible in the scene (in the ground or a wall)";
     r.render_ms = ms_since(t0);
     // The embedded pipeline (timed).
     t0 = std::chrono::steady_clock::now();
     const Status ps = pipeline->process({front.data(), o.raw_width, o.raw_height}, {rear.data(), o.raw_width, o.raw_height});
     r.match_ms = ms_since(t0);
-    if (ps != Status::ok) return fail("frame " + std::to_string(f) + ": pipeline: " + std::string(to_string(ps)));
+    if (ps != Status::ok) return "frame " + std::to_string(f) + ": pipeline: " + std::string(to_string(ps));
     t0 = std::chrono::steady_clock::now();
     const beeline::ImageView<const beeline::disparity_q4> disp = pipeline->disparity();
     beeline::RansacParams rps;
@@ -476,7 +488,7 @@ int run_demo() {
     // The truth (not timed as the pipeline: the simulator's).
     t0 = std::chrono::steady_clock::now();
     sim::TruthMaps truth;
-    if (!sim::render_truth(scene, r.pose, rp, rig.baseline_m, truth, fit_rows)) return fail("frame " + std::to_string(f) + ": truth");
+    if (!sim::render_truth(scene, r.pose, rp, rig.baseline_m, truth, fit_rows)) return "frame " + std::to_string(f) + ": truth";
     r.truth = truth.fit_plane;
     const beeline::ImageView<beeline::disparity_q4> tq(truth_q4.data(), remap_w, remap_h);
     if (beeline::quantize_disparities({truth.disparity.data(), remap_w, remap_h}, tq) == Status::ok) {
@@ -496,7 +508,94 @@ int run_demo() {
                    r.pitch / deg, r.truth.pitch_rad / deg, r.height, r.truth.height_m, el, tty ? "" : "\n");
       std::fflush(stderr);
     }
+    return {};
+  };
+
+  sim::FlightResult loop;  // closed loop only
+  long frames_done = 0;
+  if (o.scripted) {
+    for (long f = 0; f < frames; ++f) {
+      Row& r = rows[static_cast<std::size_t>(f)];
+      r.t = static_cast<double>(f) / o.rate_hz;
+      r.phase = flight.phase(r.t);
+      r.pose = flight.pose(scene, r.t);
+      if (std::string e = process(f, r); !e.empty()) return fail(e);
+      ++frames_done;
+    }
+  } else {
+    // The loop closed through control/flight_control.hpp on sim/aircraft.hpp's
+    // trainer (sim/closed_loop.hpp's fly): the controller sees each frame's
+    // estimate one frame after exposure, and the IMU's rates.
+    sim::FlightSetup fs;
+    fs.camera_hz = o.rate_hz;
+    fs.latency_s = 1.0 / o.rate_hz;
+    fs.control.vision_period_s = 1.0 / o.rate_hz;
+    fs.control.guidance.gorge_centring = true;  // fed in the gorge phase only (below)
+    sim::Engagement eng;
+    eng.height_m = 14.0;
+    eng.manual_s = 0.0;
+    eng.autonomous_s = static_cast<double>(frames - 1) / o.rate_hz;
+    eng.seed = o.seed;
+    sim::FlightRecord last{};
+    bool have_last = false;
+    const double dt = 1.0 / fs.control_hz;
+    std::string frame_error;
+    const sim::MeasureFn measure = [&](const sim::RenderPose& pose, std::uint64_t, sim::VisionEstimate& e) {
+      e = sim::VisionEstimate{};
+      if (frames_done >= frames) return true;  // past the last frame the CSV has room for
+      Row& r = rows[static_cast<std::size_t>(frames_done)];
+      r.t = have_last ? last.t_s + dt : 0.0;
+      r.phase = flight.phase(r.t);
+      r.pose = pose;
+      if (have_last) {
+        r.aileron = last.aileron_rad;
+        r.elevator = last.elevator_rad;
+        r.heading = last.heading_rad;
+        r.airspeed = last.airspeed_m_s;
+        r.height_setpoint = last.height_setpoint_m;
+      }
+      frame_error = process(frames_done, r);
+      if (!frame_error.empty()) return false;
+      e.plane_ok = r.ok;
+      e.roll_rad = r.roll;
+      e.pitch_rad = r.pitch;
+      e.height_m = r.height;
+      e.clearance_valid = !std::isnan(r.est_clear);
+      e.cylinder_radius_m = r.est_clear;
+      // Centring is engaged in the gorge phase (a mission's switch): in the
+      // open, the side windows see the ground, which banking makes differ.
+      e.balance_valid = r.phase == gorge && std::isfinite(r.est_offset);
+      e.gorge_offset_m = std::isfinite(r.est_offset) ? r.est_offset : 0.0;
+      ++frames_done;
+      return true;
+    };
+    // The roll setpoint. Run-in and terrain: the track along +x is held by a
+    // stand-in for the autopilot's navigation (GPS and compass; the vision
+    // system gives no heading), on the simulator's cross-track position y and
+    // heading: aim 30 m ahead on the track, 1 rad of bank per rad of heading
+    // error, within 15 deg. The banked turn: an S, 25 deg right then 25 deg
+    // left, so that the heading, which the renderer cannot show, comes back
+    // near the track. The gorge: 0, plus the gorge centring of the guidance.
+    const sim::SetpointFn setpoints = [&](double t_s, double& h, double& roll) {
+      h = 10.0;
+      const Phase ph = flight.phase(t_s);
+      if (ph == turn) {
+        roll = 25.0 * deg * std::sin(2.0 * pi * flight.within(t_s, turn));
+      } else if (ph == gorge || !have_last) {
+        roll = 0.0;
+      } else {
+        const double heading_wanted = -std::atan(last.y_m / 30.0);
+        roll = std::clamp(heading_wanted - last.heading_rad, -15.0 * deg, 15.0 * deg);
+      }
+    };
+    loop = sim::fly(scene, measure, fs, eng, [&](const sim::FlightRecord& rec) { last = rec; have_last = true; }, setpoints);
+    if (!frame_error.empty()) return fail(frame_error);
+    if (loop.status != Status::ok) return fail("flight controller: " + std::string(to_string(loop.status)));
+    if (loop.crashed)
+      return fail("the aircraft came within " + num(fs.min_height_m) + " m of the ground at t = " +
+                  num(loop.records.empty() ? 0.0 : loop.records.back().t_s) + " s");
   }
+  rows.resize(static_cast<std::size_t>(frames_done));
   if (tty) std::fprintf(stderr, "\n");
 
   // ---- statistics
@@ -531,6 +630,23 @@ int run_demo() {
                 o.r_max, rng.k_m_px, mp.num_disparities, o.texture, o.ransac_threshold_px, fit_rows - 1, o.fit_r_max, o.noise,
                 o.seed, fitted, frames);
   md += line;
+  if (o.scripted) {
+    md += "Flight: scripted (the poses a smooth function of time).\n\n";
+  } else {
+    double max_heading = 0, min_speed = INFINITY, max_speed = 0;
+    for (const Row& r : rows) {
+      if (std::isfinite(r.heading)) max_heading = std::max(max_heading, std::fabs(r.heading));
+      if (std::isfinite(r.airspeed)) min_speed = std::min(min_speed, r.airspeed), max_speed = std::max(max_speed, r.airspeed);
+    }
+    std::snprintf(line, sizeof line,
+                  "Flight: closed loop (control/flight_control.hpp, cascade, on sim/aircraft.hpp's trainer; the estimate "
+                  "one frame late, IMU rates; setpoint 10 m, an S-turn of 25 deg each way, gorge centring). "
+                  "From 14 m: first within 1 m of 10 m after %s s, then a mean |height - 10 m| of %s m; airspeed %.1f "
+                  "to %.1f m/s; heading within %.1f deg of the track (the renderer looks along it).\n\n",
+                  num(loop.response_s, "%.2f").c_str(), num(loop.steady_error_m, "%.3f").c_str(),
+                  std::isfinite(min_speed) ? min_speed : 0.0, max_speed, max_heading / deg);
+    md += line;
+  }
   md += "| error | RMS | bias | max abs | frames |\n|---|---|---|---|---|\n";
   const auto stat_row = [&](const char* name, const Stat& s) {
     std::snprintf(line, sizeof line, "| %s | %s | %s | %s | %ld |\n", name, num(s.rms(), "%.3f").c_str(),
@@ -563,7 +679,8 @@ int run_demo() {
   std::string csv =
       "frame,t_s,phase,x_m,y_m,pose_roll_deg,pose_pitch_deg,pose_height_m,true_roll_deg,true_pitch_deg,true_height_m,"
       "est_roll_deg,est_pitch_deg,est_height_m,true_clearance_m,est_clearance_m,true_offset_m,est_offset_m,status,"
-      "points,inliers,valid_px,pipeline_ms,match_ms,fit_ms,render_ms,truth_ms\n";
+      "points,inliers,valid_px,pipeline_ms,match_ms,fit_ms,render_ms,truth_ms,aileron_deg,elevator_deg,heading_deg,"
+      "airspeed_m_s,height_setpoint_m\n";
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
     csv += std::to_string(i) + "," + num(r.t, "%.4f") + "," + phase_names[r.phase] + "," + num(r.pose.x_m) + "," +
@@ -574,7 +691,8 @@ int run_demo() {
            num(r.est_clear) + "," + num(r.true_offset) + "," + num(r.est_offset) + "," + r.status + "," +
            std::to_string(r.points) + "," + std::to_string(r.inliers) + "," + std::to_string(r.valid) + "," +
            num(r.match_ms + r.fit_ms, "%.3f") + "," + num(r.match_ms, "%.3f") + "," + num(r.fit_ms, "%.3f") + "," +
-           num(r.render_ms, "%.2f") + "," + num(r.truth_ms, "%.2f") + "\n";
+           num(r.render_ms, "%.2f") + "," + num(r.truth_ms, "%.2f") + "," + num(r.aileron / deg) + "," +
+           num(r.elevator / deg) + "," + num(r.heading / deg) + "," + num(r.airspeed) + "," + num(r.height_setpoint) + "\n";
   }
   std::string err;
   double overlay_scale = 3.0;

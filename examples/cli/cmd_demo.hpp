@@ -1,8 +1,9 @@
-// `beeline demo -o DIR`: the synthetic coaxial world, flown along a scripted
-// path (run-in, terrain following at 10 m over hills and a ridge, a banked
-// turn, a gorge) at the camera rate, with the embedded pipeline (remap,
-// Scharr, SAD, RANSAC plane fit, cylinder clearance, gorge balance) run on
-// every rendered frame. Writes DIR/demo.csv (estimate and truth per frame),
+// `beeline demo -o DIR`: the synthetic coaxial world flown in closed loop by
+// the flight controller (run-in, terrain following at 10 m over hills and a
+// ridge, an S-shaped banked turn, a gorge; --scripted: a scripted path) at
+// the camera rate, with the embedded pipeline (remap, Scharr, SAD, RANSAC
+// plane fit, cylinder clearance, gorge balance) run on every rendered frame,
+// its estimate the controller's input. Writes DIR/demo.csv (estimate and truth per frame),
 // DIR/attitude_height.png and DIR/clearance.png (gnuplot, estimate against
 // truth over time, as the chapter's Fig. 10 and 15), DIR/disparity_overlay.png
 // (one remapped frame with its disparities, as Fig. 8), DIR/summary.md (also

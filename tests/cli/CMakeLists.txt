@@ -192,9 +192,11 @@ cli_bad_render(gorge_in_arena --scene arena -o ${_rb} --gorge)
 cli_bad_render(seed --scene arena -o ${_rb} --seed -3)
 
 # ---- beeline demo: a short flight (1 s at 20 Hz), its CSV, plots and summary, and the bad options
-add_test(NAME cli_demo_short COMMAND ${CMAKE_COMMAND} -DCLI=${_cli} -DDIR=${_w}/demo
+add_test(NAME cli_demo_short COMMAND ${CMAKE_COMMAND} -DCLI=${_cli} -DDIR=${_w}/demo -DMODE=closed
          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_demo.cmake)
-set_tests_properties(cli_demo_short PROPERTIES TIMEOUT 120)
+add_test(NAME cli_demo_short_scripted COMMAND ${CMAKE_COMMAND} -DCLI=${_cli} -DDIR=${_w}/demo_scripted -DMODE=scripted
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_demo.cmake)
+set_tests_properties(cli_demo_short cli_demo_short_scripted PROPERTIES TIMEOUT 120)
 set(_bad_demo ${_w}/bad_demo)
 function(cli_bad_demo name)
   cli_run(bad_demo_${name} 2 ARGS demo -o ${_bad_demo} ${ARGN} STDERR_LINES 1 STDOUT_LINES 0
@@ -212,6 +214,8 @@ cli_bad_demo(threads_zero --threads 0)
 cli_bad_demo(noise_negative --noise -1)
 cli_bad_demo(r_max_large --r-max 9)
 cli_bad_demo(texture_negative --texture -5)
+cli_bad_demo(fit_r_max_above_r_max --r-max 1.5 --fit-r-max 2)
+cli_bad_demo(ransac_threshold_zero --ransac-threshold 0)
 cli_bad_demo(unknown_option --bogus)
 cli_run(bad_demo_output_is_a_file 2 ARGS demo -o ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt STDERR_LINES 1 STDOUT_LINES 0)
 

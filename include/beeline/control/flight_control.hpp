@@ -128,6 +128,19 @@ class FlightController {
   bool engaged() const noexcept { return engaged_; }
   const FlightControlConfig<T>& config() const noexcept { return c_; }
 
+  // New height and roll setpoints in flight (Guidance::set_setpoints); the
+  // loops keep their state, so a step in the setpoint is followed within the
+  // loops' limits. not_configured before configure().
+  Status set_setpoints(T height_setpoint_m, T roll_setpoint_rad) noexcept {
+    if (!configured_) return Status::not_configured;
+    const Status s = guidance_.set_setpoints(height_setpoint_m, roll_setpoint_rad);
+    if (s == Status::ok) {
+      c_.guidance.height_setpoint_m = height_setpoint_m;
+      c_.guidance.roll_setpoint_rad = roll_setpoint_rad;
+    }
+    return s;
+  }
+
   // Autonomy on, from the surfaces the pilot holds now. not_configured if
   // configure() has not succeeded.
   Status engage(const ControlInputs<T>& in, T aileron_now_rad, T elevator_now_rad) noexcept {

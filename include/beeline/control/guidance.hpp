@@ -30,7 +30,7 @@ struct GuidanceConfig {
   T max_repulsion_m = T(10);
   bool gorge_centring = false;
   // offset (m, + right) -> roll setpoint (rad, + right wing down)
-  PidGains<T> gorge_offset_m_to_roll_rad{T(0.03), T(0), T(0.05), T(0.3), T(-0.35), T(0.35), T(0.5),
+  PidGains<T> gorge_offset_m_to_roll_rad{T(0.1), T(0), T(0.15), T(0.3), T(-0.35), T(0.35), T(0.5),
                                          AntiWindup::clamp, T(0), T(0)};
 };
 
@@ -69,6 +69,18 @@ class Guidance {
   }
 
   void reset() noexcept { centre_.reset(); }
+
+  // New setpoints in flight (a mission's or the pilot's), checked as in
+  // configure(); the next update() uses them. The centring loop keeps its state.
+  Status set_setpoints(T height_setpoint_m, T roll_setpoint_rad) noexcept {
+    if (!configured_) return Status::not_configured;
+    if (!std::isfinite(height_setpoint_m) || !std::isfinite(roll_setpoint_rad)) return Status::non_finite;
+    if (!(height_setpoint_m > T(0)) || !(c_.safe_radius_m < height_setpoint_m) || !(std::fabs(roll_setpoint_rad) < T(1.5)))
+      return Status::bad_parameter;
+    c_.height_setpoint_m = height_setpoint_m;
+    c_.roll_setpoint_rad = roll_setpoint_rad;
+    return Status::ok;
+  }
 
   GuidanceOutput<T> update(const GuidanceInputs<T>& in) noexcept {
     GuidanceOutput<T> o;

@@ -262,6 +262,7 @@ struct FlightRecord {
   // Truth.
   double x_m = 0, y_m = 0, height_m = 0;  // height above the ground vertically below
   double roll_rad = 0, pitch_rad = 0;     // to the horizontal (what an IMU's attitude reports)
+  double heading_rad = 0;                 // the track's; the renderer looks along +x whatever it is
   double ground_roll_rad = 0, ground_pitch_rad = 0, ground_height_m = 0;  // to the local tangent plane
   double airspeed_m_s = 0, climb_m_s = 0, gust_w_m_s = 0;
   // What the controller saw (the latest estimate) and did.
@@ -298,16 +299,25 @@ inline RenderPose pose_of(const AircraftState& s, const TerrainScene& scene) {
   return p;
 }
 
-// Flies one engagement. `vision` may be null for VisionSource::perfect.
-inline FlightResult fly(const TerrainScene& scene, VisionSystem* vision, const FlightSetup& setup, const Engagement& eng,
-                        const std::function<void(const FlightRecord&)>& on_record = {}) {
+// One camera frame: render the pose, run the vision system, fill the
+// estimate (false: the pose is impossible in the scene).
+using MeasureFn = std::function<bool(const RenderPose& pose, std::uint64_t seed, VisionEstimate& e)>;
+// Setpoints over time (t_s from engagement): height above the ground and roll.
+using SetpointFn = std::function<void(double t_s, double& height_setpoint_m, double& roll_setpoint_rad)>;
+
+// Flies one engagement with the camera frames measured by `measure` (may be
+// empty for VisionSource::perfect); `setpoints`, if given, is asked at every
+// control step.
+inline FlightResult fly(const TerrainScene& scene, const MeasureFn& measure, const FlightSetup& setup,
+                        const Engagement& eng, const std::function<void(const FlightRecord&)>& on_record = {},
+                        const SetpointFn& setpoints = {}) {
   FlightResult res;
   FlightController<double> ctl;
   if (Status s = ctl.configure(setup.control); s != Status::ok) {
     res.status = s;
     return res;
   }
-  if (setup.source == VisionSource::pipeline && (vision == nullptr || !vision->ready())) {
+  if (setup.source == VisionSource::pipeline && !measure) {
     res.status = Status::not_configured;
     return res;
   }
@@ -362,7 +372,7 @@ inline FlightResult fly(const TerrainScene& scene, VisionSystem* vision, const F
       next_frame_s += frame_dt;
       Pending pd{t_abs + setup.latency_s, {}};
       if (setup.source == VisionSource::pipeline) {
-        if (!vision->measure(scene, pose, eng.seed * 1000003ull + static_cast<std::uint64_t>(frame), pd.e)) {
+        if (!measure(pose, eng.seed * 1000003ull + static_cast<std::uint64_t>(frame), pd.e)) {
           res.crashed = true;
           break;
         }
@@ -399,6 +409,14 @@ inline FlightResult fly(const TerrainScene& scene, VisionSystem* vision, const F
     in.pitch_rate_rad_s = imu.q;
     const bool engaged = k >= steps_manual;
     const ControlOutputs<double>* out = nullptr;
+    if (engaged && setpoints) {
+      double h_sp = setup.control.guidance.height_setpoint_m, r_sp = setup.control.guidance.roll_setpoint_rad;
+      setpoints(t_abs - eng.manual_s, h_sp, r_sp);
+      if (Status st = ctl.set_setpoints(h_sp, r_sp); st != Status::ok) {
+        res.status = st;
+        return res;
+      }
+    }
     if (engaged) {
       if (k == steps_manual) {
         // The pilot lets go: autonomy takes the surfaces where they are.
@@ -419,6 +437,7 @@ inline FlightResult fly(const TerrainScene& scene, VisionSystem* vision, const F
     r.height_m = pose.height_m;
     r.roll_rad = s.phi;
     r.pitch_rad = s.theta;
+    r.heading_rad = s.psi;
     const LocalPlane lp = scene_local_plane(scene, pose);
     r.ground_roll_rad = lp.roll_rad;
     r.ground_pitch_rad = lp.pitch_rad;
@@ -471,6 +490,18 @@ inline FlightResult fly(const TerrainScene& scene, VisionSystem* vision, const F
   if (res.steady_samples > 0) res.steady_error_m = sum_err / static_cast<double>(res.steady_samples);
   if (res.steady_samples_vision > 0) res.steady_error_vision_m = sum_err_v / static_cast<double>(res.steady_samples_vision);
   return res;
+}
+
+// Flies one engagement through a VisionSystem (may be null for
+// VisionSource::perfect).
+inline FlightResult fly(const TerrainScene& scene, VisionSystem* vision, const FlightSetup& setup, const Engagement& eng,
+                        const std::function<void(const FlightRecord&)>& on_record = {}) {
+  MeasureFn m;
+  if (vision != nullptr && vision->ready())
+    m = [&scene, vision](const RenderPose& pose, std::uint64_t seed, VisionEstimate& e) {
+      return vision->measure(scene, pose, seed, e);
+    };
+  return fly(scene, m, setup, eng, on_record);
 }
 
 // ---------------------------------------------------------------- the protocol
