@@ -1,0 +1,15 @@
+# ports/pwm: servo outputs on Linux sysfs PWM (header-only, C++17 + POSIX).
+add_library(beeline_pwm INTERFACE)
+add_library(beeline::pwm ALIAS beeline_pwm)
+target_include_directories(beeline_pwm INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(beeline_pwm INTERFACE cxx_std_17)
+
+if(BEELINE_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_executable(beeline_pwm_tests tests/sysfs_pwm_test.cpp)
+  target_link_libraries(beeline_pwm_tests PRIVATE beeline_pwm GTest::gtest GTest::gtest_main)
+  target_include_directories(beeline_pwm_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_options(beeline_pwm_tests PRIVATE ${BEELINE_WARNINGS})
+  gtest_discover_tests(beeline_pwm_tests TEST_PREFIX "ports." DISCOVERY_TIMEOUT 60)
+endif()
