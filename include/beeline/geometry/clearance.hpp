@@ -154,6 +154,7 @@ Status gorge_balance(ImageView<const disparity_q4> disp, const RayTable<MaxW, Ma
   if (Status s = clearance_detail::check(disp, support, rng); s != Status::ok) return s;
   if (rays.width <= 0 || rays.height <= 0) return Status::not_configured;
   if (!disp.same_size(rays.width, rays.height)) return Status::size_mismatch;
+  if (Status s = check_ray_table(rays); s != Status::ok) return s;  // a width beyond MaxW would read past sin_q14
   if (!std::isfinite(min_abs_sin)) return Status::non_finite;
   if (!(min_abs_sin >= T(0)) || !(min_abs_sin < T(1))) return Status::bad_parameter;
   const auto lim = static_cast<std::int32_t>(std::lround(min_abs_sin * static_cast<T>(ray_one)));

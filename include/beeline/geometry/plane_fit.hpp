@@ -100,7 +100,10 @@ Status check_inputs(const ImageView<const disparity_q4>& disp, const RayTable<Ma
   if (Status s = check_view(disp); s != Status::ok) return s;
   if (rays.width <= 0 || rays.height <= 0) return Status::not_configured;
   if (!disp.same_size(rays.width, rays.height)) return Status::size_mismatch;
-  return Status::ok;
+  // The accumulator bounds above hold only for a table in format (sizes
+  // within the capacity, r_q14 < 2^17, |sin|, |cos| <= 2^14): a table set by
+  // hand or read from flash is checked here, O(W + H) against the pass's O(W H).
+  return check_ray_table(rays);
 }
 
 // The pass, for any per-pixel selection keep(d, c, k) -> bool (d >= 0 given).

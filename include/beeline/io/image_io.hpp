@@ -6,8 +6,10 @@
 // (pkg-config's -I/usr/include/stb).
 //
 // Reading: PNG, binary PGM (P5) and PPM (P6), and whatever else stb_image
-// reads (JPEG, BMP, TGA...), always as 8-bit grey. 16-bit PNG and PNM keep
-// their high byte; a PNM maxval below 255 is not rescaled (stb returns the
+// reads (JPEG, BMP, TGA...), always as 8-bit grey. 16-bit PNG keeps its
+// high byte; 16-bit PNM does not: stb v2.27 reads its samples in the host's
+// byte order, so a little-endian host keeps each sample's low byte (use PNG
+// for 16-bit frames). A PNM maxval below 255 is not rescaled (stb returns the
 // stored values), and a truncated binary PNM reads without error (stb v2.27
 // does not check its length; PNG and JPEG are checked). Colour becomes grey by stb's integer Rec.601 luma,
 //     Y = (77 R + 150 G + 29 B) >> 8     (0.301, 0.586, 0.113),
@@ -17,6 +19,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -38,18 +41,49 @@ struct GreyImage {
   ImageView<std::uint8_t> view() noexcept { return {pixels.data(), width, height}; }
 };
 
+namespace detail {
+
+// True for a binary colour PNM (P6) of more than 8 bits (maxval > 255).
+// stb v2.27 converts those to grey through its 8-bit path and then reads
+// past the end of its buffer (heap overflow, found by tests/fuzz): they are
+// loaded in their own 3 channels and made grey here, by stb's formula.
+inline bool is_pnm16_colour(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  char magic[2] = {0, 0};
+  const bool p6 = std::fread(magic, 1, 2, f) == 2 && magic[0] == 'P' && magic[1] == '6';
+  const bool wide = p6 && std::fseek(f, 0, SEEK_SET) == 0 && stbi_is_16_bit_from_file(f) != 0;
+  std::fclose(f);
+  return wide;
+}
+
+}  // namespace detail
+
 inline GreyImage load_grey(const std::string& path) {
   GreyImage img;
   int w = 0, h = 0, channels = 0;
-  stbi_uc* data = stbi_load(path.c_str(), &w, &h, &channels, 1);
+  const int want = detail::is_pnm16_colour(path) ? 3 : 1;
+  stbi_uc* data = stbi_load(path.c_str(), &w, &h, &channels, want);
   if (!data) {
     const char* why = stbi_failure_reason();
     img.error = path + ": cannot read image (" + (why ? why : "unknown reason") + ")";
     return img;
   }
+  if (w <= 0 || h <= 0) {  // stb v2.27 returns a buffer for a PNM header whose size reads as 0
+    stbi_image_free(data);
+    img.error = path + ": cannot read image (zero width or height)";
+    return img;
+  }
   img.width = w;
   img.height = h;
-  img.pixels.assign(data, data + static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  if (want == 3) {  // stb's luma (stbi__compute_y): (77 R + 150 G + 29 B) >> 8
+    img.pixels.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      img.pixels[i] = static_cast<std::uint8_t>((77 * data[3 * i] + 150 * data[3 * i + 1] + 29 * data[3 * i + 2]) >> 8);
+  } else {
+    img.pixels.assign(data, data + n);
+  }
   stbi_image_free(data);
   return img;
 }

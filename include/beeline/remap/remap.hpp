@@ -18,6 +18,12 @@
 
 namespace beeline {
 
+// The pixel sum's bound: 64 taps (8 per axis) of 255 * 2^14, plus the rounding term.
+static_assert((std::uint64_t{255} << (2 * remap_frac_bits + 2 * remap_max_log2_taps_per_axis)) +
+                      (std::uint64_t{1} << (2 * remap_frac_bits + 2 * remap_max_log2_taps_per_axis - 1)) <=
+                  0xFFFFFFFFu,
+              "remap: the largest pixel sum must fit uint32");
+
 namespace detail {
 
 inline Status check_remap_args(const RemapTableView& t, const ImageView<const std::uint8_t>& raw,

@@ -1,0 +1,110 @@
+// Remap tables from arbitrary bytes: sizes, pixel codes, row spans (mostly
+// consistent, sometimes corrupted), taps anywhere and weights 0..255; raw and
+// output views with arbitrary strides. validate_remap_table must accept
+// exactly the tables whose remap matches a double-precision reference, and
+// remap / remap_rows must never read or write outside the arrays they are
+// given, whatever the table (every array is sized exactly, so ASan sees any
+// overrun).
+#include <fuzzer/FuzzedDataProvider.h>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "beeline/remap/remap.hpp"
+#include "beeline/remap/table.hpp"
+#include "fuzz_util.hpp"
+
+using beeline::RemapTap;
+using beeline::Status;
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  FuzzedDataProvider in(data, size);
+  const int raw_w = in.ConsumeIntegralInRange(1, 40);
+  const int raw_h = in.ConsumeIntegralInRange(1, 40);
+  const int w = in.ConsumeIntegralInRange(1, 24);
+  const int h = in.ConsumeIntegralInRange(1, 24);
+  const bool corrupt_rows = in.ConsumeIntegralInRange(0, 7) == 0;
+
+  std::vector<std::uint8_t> code(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  for (auto& c : code) {
+    const std::uint8_t b = in.ConsumeIntegral<std::uint8_t>();
+    // Mostly valid codes (0..15, a few unmapped), sometimes any byte.
+    c = b < 224 ? static_cast<std::uint8_t>(b & 0x0F) : (b < 248 ? beeline::remap_unmapped : b);
+  }
+  std::vector<std::uint32_t> rows(static_cast<std::size_t>(h) + 1, 0);
+  for (int k = 0; k < h; ++k) {
+    std::uint32_t n = 0;
+    for (int c = 0; c < w; ++c) n += beeline::remap_code_taps(code[static_cast<std::size_t>(k) * w + c]);
+    rows[k + 1] = rows[k] + n;
+  }
+  if (corrupt_rows) {
+    const int at = in.ConsumeIntegralInRange(0, h);
+    const int delta = in.ConsumeIntegralInRange(-70, 70);
+    rows[at] = static_cast<std::uint32_t>(static_cast<std::int64_t>(rows[at]) + delta);
+    if (rows[h] > 64u * 24u * 24u) rows[h] = 0;  // keep the tap array small
+  }
+  std::vector<RemapTap> taps;
+  taps.reserve(1);  // a table of unmapped pixels only still has a (non-null) tap array
+  taps.resize(rows[h]);
+  for (auto& t : taps) {
+    t.x = static_cast<std::uint16_t>(in.ConsumeIntegralInRange(0, raw_w + 1));
+    t.y = static_cast<std::uint16_t>(in.ConsumeIntegralInRange(0, raw_h + 1));
+    const std::uint8_t fx = in.ConsumeIntegral<std::uint8_t>(), fy = in.ConsumeIntegral<std::uint8_t>();
+    t.fx = fx <= 240 ? static_cast<std::uint8_t>(fx * 128 / 240) : fx;  // mostly 0..128, sometimes above
+    t.fy = fy <= 240 ? static_cast<std::uint8_t>(fy * 128 / 240) : fy;
+  }
+  const int raw_stride = raw_w + in.ConsumeIntegralInRange(0, 5);
+  const int out_stride = w + in.ConsumeIntegralInRange(0, 5);
+  std::vector<std::uint8_t> raw(static_cast<std::size_t>(raw_stride) * (raw_h - 1) + raw_w);
+  for (auto& p : raw) p = in.ConsumeIntegral<std::uint8_t>();
+  const bool extreme = in.ConsumeBool();  // all-255 raw: the accumulator's worst case
+  if (extreme)
+    for (auto& p : raw) p = 255;
+
+  const beeline::RemapTableView t{raw_w, raw_h, w, h, code.data(), rows.data(), taps.data()};
+  const Status valid = beeline::validate_remap_table(t);
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(out_stride) * (h - 1) + w, 0xA5);
+  const beeline::ImageView<const std::uint8_t> rv(raw.data(), raw_w, raw_h, raw_stride);
+  const beeline::ImageView<std::uint8_t> ov(out.data(), w, h, out_stride);
+  const Status s = beeline::remap(t, rv, ov);
+  if (valid == Status::ok) {
+    BEELINE_FUZZ_CHECK(s == Status::ok);
+    // Reference: per pixel, the mean of its taps' bilinear values, rounded half up.
+    const RemapTap* tap = taps.data();
+    for (int k = 0; k < h; ++k) {
+      for (int c = 0; c < w; ++c) {
+        const std::uint8_t cd = code[static_cast<std::size_t>(k) * w + c];
+        double expect = 0;
+        if (cd != beeline::remap_unmapped) {
+          const int n = 1 << ((cd & 3) + ((cd >> 2) & 3));
+          double sum = 0;
+          for (int i = 0; i < n; ++i, ++tap) {
+            const double fx = tap->fx / 128.0, fy = tap->fy / 128.0;
+            const auto px = [&](int dx, int dy) { return double(raw[(tap->y + dy) * std::size_t(raw_stride) + tap->x + dx]); };
+            sum += px(0, 0) * (1 - fx) * (1 - fy) + px(1, 0) * fx * (1 - fy) + px(0, 1) * (1 - fx) * fy +
+                   px(1, 1) * fx * fy;
+          }
+          expect = std::floor(sum / n + 0.5);
+        }
+        BEELINE_FUZZ_CHECK(expect >= 0 && expect <= 255);
+        BEELINE_FUZZ_CHECK(out[static_cast<std::size_t>(k) * out_stride + c] == expect);
+      }
+    }
+  } else {
+    BEELINE_FUZZ_CHECK(valid == Status::table_corrupt || valid == Status::too_large);
+  }
+  // A band of rows, on any table.
+  const int b0 = in.ConsumeIntegralInRange(-1, h + 1);
+  const int b1 = in.ConsumeIntegralInRange(-1, h + 1);
+  const Status sb = beeline::remap_rows(t, rv, ov, b0, b1);
+  if (b0 < 0 || b1 < b0 || b1 > h) BEELINE_FUZZ_CHECK(sb == Status::bad_parameter);
+  if (valid == Status::ok && b0 >= 0 && b0 <= b1 && b1 <= h) BEELINE_FUZZ_CHECK(sb == Status::ok);
+  // Views that disagree with the table are refused.
+  if (raw_w > 1) {
+    const beeline::ImageView<const std::uint8_t> small(raw.data(), raw_w - 1, raw_h, raw_stride);
+    BEELINE_FUZZ_CHECK(beeline::remap(t, small, ov) == Status::table_mismatch);
+  }
+  return 0;
+}

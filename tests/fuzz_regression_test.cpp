@@ -1,0 +1,114 @@
+// Regression tests for the bugs the fuzzers found (tests/fuzz), one each,
+// with the input that found it (its corpus copy: tests/fuzz/corpus/*/regress_*).
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "beeline/geometry/clearance.hpp"
+#include "beeline/geometry/plane_fit.hpp"
+#include "beeline/geometry/plane_fit_3d.hpp"
+#include "beeline/geometry/ransac.hpp"
+#include "beeline/geometry/ranging.hpp"
+
+#ifdef BEELINE_HAVE_STB
+#include "beeline/io/image_io.hpp"
+#include "support/scratch_dir.hpp"
+#endif
+
+namespace {
+
+using beeline::Status;
+
+#ifdef BEELINE_HAVE_STB
+class FuzzRegressionImage : public beeline_test::ScratchDirTest {};
+
+// fuzz_image_io: a PGM whose height reads as 0 ("1522\n\n\0"): stb returns a
+// buffer and a 1522 x 0 size, which load_grey used to report as an image.
+TEST_F(FuzzRegressionImage, PgmOfZeroHeightIsAnError) {
+  const std::string bytes("P5\n# a comment\n 1522\n\n\0\x05\n\x0f", 26);
+  const auto img = beeline::io::load_grey(write_raw("zero.pgm", bytes));
+  EXPECT_FALSE(img.ok());
+  EXPECT_NE(img.error.find("zero width or height"), std::string::npos) << img.error;
+  EXPECT_EQ(img.width, 0);
+  EXPECT_TRUE(img.pixels.empty());
+}
+
+// fuzz_image_io: a 16-bit colour PPM (maxval > 255). stb v2.27 made it grey
+// through its 8-bit path, then read past its buffer (heap overflow under ASan).
+// Now it reads as the luma, (77 R + 150 G + 29 B) >> 8, of its three channels,
+// each 8-bit as the same samples in a 16-bit PGM read (stb v2.27 reads 16-bit
+// PNM samples in the host's byte order: on x86 it keeps the file's second byte).
+TEST_F(FuzzRegressionImage, SixteenBitColourPpmReadsAsLumaOfItsChannels) {
+  const std::uint8_t rgb16[2][2][6] = {{{0xFF, 0x00, 0x00, 0x00, 0xFF, 0x00}, {0x00, 0xFF, 0x01, 0x00, 0x0A, 0xFF}},
+                                       {{0x00, 0x00, 0x00, 0xFF, 0x00, 0x00}, {0xFF, 0x01, 0x00, 0xFF, 0xFF, 0xFF}}};
+  std::string ppm = "P6 2 2 2556 ";
+  std::string pgm[3] = {"P5 2 2 2556 ", "P5 2 2 2556 ", "P5 2 2 2556 "};
+  for (const auto& row : rgb16)
+    for (const auto& px : row) {
+      ppm.append(reinterpret_cast<const char*>(px), 6);
+      for (int ch = 0; ch < 3; ++ch) pgm[ch].append(reinterpret_cast<const char*>(px + 2 * ch), 2);
+    }
+  const auto img = beeline::io::load_grey(write_raw("wide.ppm", ppm));
+  ASSERT_TRUE(img.ok()) << img.error;
+  ASSERT_EQ(img.width, 2);
+  ASSERT_EQ(img.height, 2);
+  const auto r = beeline::io::load_grey(write_raw("r.pgm", pgm[0]));
+  const auto g = beeline::io::load_grey(write_raw("g.pgm", pgm[1]));
+  const auto b = beeline::io::load_grey(write_raw("b.pgm", pgm[2]));
+  ASSERT_TRUE(r.ok() && g.ok() && b.ok());
+  int nonzero = 0;
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 2; ++x) {
+      const int expect = (77 * r.view()(x, y) + 150 * g.view()(x, y) + 29 * b.view()(x, y)) >> 8;
+      EXPECT_EQ(img.view()(x, y), expect) << x << "," << y;
+      nonzero += expect != 0;
+    }
+  EXPECT_GT(nonzero, 1);  // the check sees real values
+}
+#endif
+
+// fuzz_plane_fit: a ray table out of its format (set by hand or read from
+// flash without check_ray_table) was used as it was: a width beyond the
+// capacity read past the arrays, and r_q14 >= 2^17 could overflow the int64
+// sums. Every fit (and the gorge balance) now checks the table.
+TEST(FuzzRegression, RayTableOutOfFormatIsRefusedByEveryFit) {
+  constexpr int W = 8, H = 8;
+  std::vector<beeline::disparity_q4> disp(static_cast<std::size_t>(W + 2) * H, 32);
+  beeline::Ranging<double> rng;
+  ASSERT_EQ(beeline::make_ranging(0.2, H, 3.5, rng), Status::ok);
+  const auto all_refuse = [&](const beeline::RayTable<W, H>& rays, int w, Status expect) {
+    const beeline::ImageView<const beeline::disparity_q4> dv(disp.data(), w, H);
+    beeline::PlaneSums sums;
+    EXPECT_EQ(beeline::accumulate_plane_sums(dv, rays, sums), expect);
+    beeline::PlaneEstimate<double> e;
+    EXPECT_EQ(beeline::fit_plane(dv, rays, 1.0, e), expect);
+    EXPECT_EQ(beeline::fit_plane_guarded(dv, rays, 1.0, beeline::PlaneFitParams{}, e), expect);
+    EXPECT_EQ(beeline::fit_plane_3d(dv, rays, rng, e), expect);
+    beeline::RansacResult<double> rr;
+    EXPECT_EQ(beeline::fit_plane_ransac(dv, rays, 1.0, beeline::RansacParams{}, rr), expect);
+    beeline::Balance<double> bal;
+    EXPECT_EQ(beeline::gorge_balance(dv, rays, rng, bal), expect);
+  };
+  beeline::RayTable<W, H> rays;
+  rays.width = W;
+  rays.height = H;
+  for (int c = 0; c < W; ++c) rays.sin_q14[c] = static_cast<std::int16_t>(c * 2000 - 8000), rays.cos_q14[c] = 9000;
+  for (int k = 0; k < H; ++k) rays.r_q14[k] = 1000 * (k + 1);
+  {
+    beeline::PlaneSums sums;
+    ASSERT_EQ(beeline::accumulate_plane_sums({disp.data(), W, H}, rays, sums), Status::ok);  // in format
+  }
+  beeline::RayTable<W, H> wide = rays;
+  wide.width = W + 2;  // beyond the capacity: the disparity map agrees, the arrays do not
+  all_refuse(wide, W + 2, Status::too_large);
+  beeline::RayTable<W, H> far = rays;
+  far.r_q14[3] = beeline::ray_r_limit_q14;  // r = 8: outside the bounds' r < 8
+  all_refuse(far, W, Status::table_corrupt);
+  beeline::RayTable<W, H> steep = rays;
+  steep.sin_q14[5] = -beeline::ray_one - 1;  // |sin| > 1
+  all_refuse(steep, W, Status::table_corrupt);
+}
+
+}  // namespace
