@@ -4,6 +4,17 @@
 #
 #   cmake --preset bench && cmake --build --preset bench -j2
 #   build/bench/bench/beeline_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+# Cross builds (cmake/toolchains/*): only beeline_frame_once, whose instructions
+# are counted under qemu-user (tools/qemu-insn-count); no Google Benchmark or
+# OpenCV for the target.
+if(CMAKE_CROSSCOMPILING)
+  find_package(Eigen3 3.3 REQUIRED CONFIG NO_MODULE)
+  add_executable(beeline_frame_once frame_once.cpp)
+  target_link_libraries(beeline_frame_once PRIVATE beeline::beeline Eigen3::Eigen)
+  target_compile_options(beeline_frame_once PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Wshadow -g)
+  return()
+endif()
+
 find_package(benchmark REQUIRED)
 find_package(OpenCV QUIET COMPONENTS core imgproc calib3d)
 

@@ -12,7 +12,13 @@
 // N = 11 minus N = 1, divided by 10. Stages: remap x2 (multi-tap default, or
 // single-tap with the argument "single"), scharr_u8 x2, match (bidirectional,
 // or one-way with "oneway"; the build's default backend, or the one named by
-// the argument "scalar", "sse2" or "avx2").
+// the argument "scalar", "sse2", "avx2" or "neon").
+//
+// ARM (cross builds, no callgrind): with "only=remap", "only=scharr" or
+// "only=match" the loop runs that stage alone, on the reference frame's
+// stored inputs, so that an instruction-counting emulator run with N frames
+// minus one with 0 frames (same arguments otherwise, e.g. "00" and "10")
+// gives one stage's count: tools/qemu-insn-count/count_frame.sh.
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -69,15 +75,20 @@ __attribute__((noinline)) int beeline_stage_match() { return match_chosen(); }
 int main(int argc, char** argv) {
   const int n = argc > 1 ? std::atoi(argv[1]) : 1;
   bool single = false, oneway = false;
+  const char* only = nullptr;  // one stage alone (the ARM instruction counts)
   const char* backend = beeline::to_string(bench::Matcher::backend::target);
   for (int i = 2; i < argc; ++i) {
     if (std::strcmp(argv[i], "single") == 0) single = true;
     if (std::strcmp(argv[i], "oneway") == 0) oneway = true;
-    if (std::strcmp(argv[i], "scalar") == 0 || std::strcmp(argv[i], "sse2") == 0 || std::strcmp(argv[i], "avx2") == 0)
+    if (std::strcmp(argv[i], "scalar") == 0 || std::strcmp(argv[i], "sse2") == 0 || std::strcmp(argv[i], "avx2") == 0 ||
+        std::strcmp(argv[i], "neon") == 0)
       backend = argv[i];
+    if (std::strncmp(argv[i], "only=", 5) == 0) only = argv[i] + 5;
   }
-  if (n < 0) {
-    std::fprintf(stderr, "usage: %s N [single] [oneway] [scalar|sse2|avx2]\n", argv[0]);
+  const bool only_ok = only == nullptr || std::strcmp(only, "remap") == 0 || std::strcmp(only, "scharr") == 0 ||
+                       std::strcmp(only, "match") == 0;
+  if (n < 0 || !only_ok) {
+    std::fprintf(stderr, "usage: %s N [single] [oneway] [scalar|sse2|avx2|neon] [only=remap|scharr|match]\n", argv[0]);
     return 1;
   }
   static bench::Reference ref;
@@ -98,16 +109,29 @@ int main(int argc, char** argv) {
     match_chosen = match_with<beeline::sad_backend::Avx2>;
     bench::require(configure_with<beeline::sad_backend::Avx2>(!oneway), "configure");
 #endif
+#if BEELINE_HAVE_NEON_BACKEND
+  } else if (std::strcmp(backend, "neon") == 0) {
+    match_chosen = match_with<beeline::sad_backend::Neon>;
+    bench::require(configure_with<beeline::sad_backend::Neon>(!oneway), "configure");
+#endif
   } else {
     std::fprintf(stderr, "backend %s not available here\n", backend);
     return 1;
   }
   const beeline::RemapTableView& t = single ? ref.table_single.view : ref.table_multi.view;
   int status = 0;
-  for (int i = 0; i < n; ++i) {
-    status |= beeline_stage_remap(&t, &ref);
-    status |= beeline_stage_scharr();
-    status |= beeline_stage_match();
+  if (only == nullptr) {
+    for (int i = 0; i < n; ++i) {
+      status |= beeline_stage_remap(&t, &ref);
+      status |= beeline_stage_scharr();
+      status |= beeline_stage_match();
+    }
+  } else {
+    // The stage's inputs from the reference frame (remapped with the multi-tap table).
+    f = ref.rem_front, r = ref.rem_rear, gf = ref.grad_front, gr = ref.grad_rear;
+    const char which = only[0];  // r, s or m
+    for (int i = 0; i < n; ++i)
+      status |= which == 'r' ? beeline_stage_remap(&t, &ref) : which == 's' ? beeline_stage_scharr() : beeline_stage_match();
   }
   long valid = 0;
   for (beeline::disparity_q4 d : disp) valid += d >= 0;

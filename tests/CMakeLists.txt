@@ -1,9 +1,39 @@
-find_package(GTest REQUIRED)
+# Cross builds (cmake/toolchains/*) find no GoogleTest for the target:
+# build it from Debian's sources (libgtest-dev) with the cross compiler.
+if(CMAKE_CROSSCOMPILING)
+  find_package(GTest QUIET)
+  if(NOT GTest_FOUND AND EXISTS /usr/src/googletest/CMakeLists.txt)
+    set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+    set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+    add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+    if(NOT TARGET GTest::gtest)  # googletest 1.12 defines these aliases itself
+      add_library(GTest::gtest ALIAS gtest)
+      add_library(GTest::gtest_main ALIAS gtest_main)
+    endif()
+    message(STATUS "beeline tests: GoogleTest built from /usr/src/googletest for ${CMAKE_SYSTEM_PROCESSOR}")
+  endif()
+endif()
+if(NOT TARGET GTest::gtest)
+  find_package(GTest REQUIRED)
+endif()
 find_package(OpenCV QUIET COMPONENTS core imgproc calib3d)
 include(GoogleTest)
 
 # One executable for the unit tests: every tests/*_test.cpp is part of it.
 file(GLOB BEELINE_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+if(CMAKE_CROSSCOMPILING)
+  # Cross builds (ARM Linux under qemu-user) leave out the desktop-side tests:
+  # those of io/ and sim/ that need the desktop peers (yaml-cpp, tinyxml2,
+  # NLopt, stb: not installed for the target) and the rendered end-to-end and
+  # closed-loop runs, minutes each under emulation; the host runs them all.
+  set(BEELINE_CROSS_LEFT_OUT calibration image_io stereo_align render ground_plane_noise closed_loop)
+  if(CMAKE_SIZEOF_VOID_P EQUAL 4)
+    list(APPEND BEELINE_CROSS_LEFT_OUT fixed_point_bounds)  # exact references in __int128: 64-bit targets only
+  endif()
+  list(JOIN BEELINE_CROSS_LEFT_OUT "|" _left_out)
+  list(FILTER BEELINE_UNIT_TESTS EXCLUDE REGEX "/(${_left_out})_test\\.cpp$")
+  message(STATUS "beeline tests: cross build without ${BEELINE_CROSS_LEFT_OUT}")
+endif()
 add_executable(beeline_tests ${BEELINE_UNIT_TESTS})
 target_link_libraries(beeline_tests PRIVATE beeline::beeline GTest::gtest GTest::gtest_main)
 target_compile_options(beeline_tests PRIVATE ${BEELINE_WARNINGS})
@@ -46,7 +76,21 @@ if(NLopt_FOUND)
 else()
   message(STATUS "beeline tests: NLopt not found (libnlopt-cxx-dev), the stereo alignment tests are not built")
 endif()
-gtest_discover_tests(beeline_tests DISCOVERY_TIMEOUT 60)
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  # Under qemu-user the accuracy studies (supersampled references, 240 random
+  # poses) take 2 to 10 minutes each (ARM floating point is emulated in
+  # software); they run on the host. Every kernel's unit tests (remap, Scharr,
+  # SAD and its SIMD backends, pipeline, geometry, plane fits, RANSAC,
+  # clearance) run on the target.
+  set(BEELINE_EMULATED_SKIP "RemapAntiAliasing.*:PlaneFitAccuracy.*"
+      CACHE STRING "gtest filter of the tests left out of emulated runs (cross builds)")
+  gtest_discover_tests(beeline_tests DISCOVERY_TIMEOUT 120 TEST_FILTER "-${BEELINE_EMULATED_SKIP}"
+                       PROPERTIES LABELS emulated)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _emulator)
+  message(STATUS "beeline tests: run under ${_emulator}, without ${BEELINE_EMULATED_SKIP}")
+else()
+  gtest_discover_tests(beeline_tests DISCOVERY_TIMEOUT 60)
+endif()
 
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/rules")
   add_subdirectory(rules)

@@ -3,8 +3,10 @@
 // 3..15, widths that are not multiples of the vector lengths (3..70 and 200),
 // disparity ranges 1..64 and every option (bidirectional check, uniqueness,
 // texture). Each backend runs where the CPU supports it (the x86 backends are
-// compiled into every x86 build; the default backend of this build is
-// checked against the brute-force reference by sad_test.cpp).
+// compiled into every x86 build and chosen at run time by the CPU's features;
+// the NEON backend into every AArch64 and ARMv7-A NEON build, run under
+// qemu-user in CI; the default backend of this build is checked against the
+// brute-force reference by sad_test.cpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -183,6 +185,8 @@ TEST(SadSimd, DefaultBackendIsTheBuildTarget) {
   EXPECT_EQ(Default::target, beeline::Target::avx2);
 #elif BEELINE_TARGET_SSE2
   EXPECT_EQ(Default::target, beeline::Target::sse2);
+#elif BEELINE_TARGET_NEON
+  EXPECT_EQ(Default::target, beeline::Target::neon);
 #else
   EXPECT_EQ(Default::target, beeline::Target::scalar);
 #endif
@@ -235,6 +239,64 @@ TEST(SadSimd, Sse2SubpixelFitMatchesScalar) {
 TEST(SadSimd, Avx2MatchesScalar) {
   if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
   check_backend<be::Avx2>();
+}
+#endif
+
+#if BEELINE_HAVE_NEON_BACKEND
+// Every NEON build targets a CPU with NEON: no run-time check.
+TEST(SadSimd, NeonMatchesScalar) { check_backend<be::Neon>(); }
+
+// As Sse2SubpixelFitMatchesScalar: the exact quotient (a float division on
+// AArch64, a corrected reciprocal estimate on ARMv7) against the integer one.
+TEST(SadSimd, NeonSubpixelFitMatchesScalar) {
+  std::mt19937 rng(99);
+  std::uniform_int_distribution<int> cost(0, 225 * 255), small(0, 64), any(0, 65535);
+  std::vector<int> edge = {0, 1, 2, 3, 255, 32767, 32768, 32769, 57374, 57375, 65534, 65535};
+  for (int i = 0; i < 400000; ++i) {
+    std::uint16_t cm[8], c0[8], cp[8];
+    std::int16_t q[8];
+    for (int l = 0; l < 8; ++l) {
+      int v0, vm, vp;
+      switch ((i + l) % 5) {
+        case 0: v0 = cost(rng), vm = v0 + small(rng), vp = v0 + small(rng); break;  // near a minimum
+        case 1: v0 = cost(rng), vm = cost(rng), vp = cost(rng); break;
+        case 2: v0 = edge[static_cast<std::size_t>(i) % edge.size()], vm = any(rng), vp = any(rng); break;
+        case 3: v0 = any(rng), vm = v0 + small(rng), vp = vm + small(rng) % 2; break;  // near half-way roundings
+        default: v0 = any(rng), vm = any(rng), vp = any(rng); break;
+      }
+      v0 = std::min({v0, vm, vp});  // the minimum's cost is never above its neighbours
+      c0[l] = static_cast<std::uint16_t>(std::min(v0, 65535));
+      cm[l] = static_cast<std::uint16_t>(std::min(vm, 65535));
+      cp[l] = static_cast<std::uint16_t>(std::min(vp, 65535));
+    }
+    vst1q_s16(q, be::neon_ops::subpixel_q4(vld1q_u16(cm), vld1q_u16(c0), vld1q_u16(cp)));
+    for (int l = 0; l < 8; ++l)
+      ASSERT_EQ(q[l], beeline::sad_detail::subpixel_q4(cm[l], c0[l], cp[l])) << cm[l] << " " << c0[l] << " " << cp[l];
+  }
+}
+
+// Every (h, a) pair of the fit's quotient, a <= h: (32 a + 2 h) / (4 h) for
+// h up to 65535 (the quotient's only inputs), exhaustively for h < 2048 and
+// on a stride above.
+TEST(SadSimd, NeonSubpixelQuotientExhaustive) {
+  long checked = 0;
+  for (int h = 1; h <= 65535; h += h < 2048 ? 1 : 97) {
+    for (int a0 = 0; a0 <= h; a0 += 8 * (1 + h / 2048)) {
+      std::uint16_t cm[8], c0[8], cp[8];
+      std::int16_t q[8];
+      for (int l = 0; l < 8; ++l) {
+        const int a = std::min(a0 + l, h);
+        c0[l] = 0;
+        cm[l] = static_cast<std::uint16_t>(h);
+        cp[l] = static_cast<std::uint16_t>(h - a);
+      }
+      vst1q_s16(q, be::neon_ops::subpixel_q4(vld1q_u16(cm), vld1q_u16(c0), vld1q_u16(cp)));
+      for (int l = 0; l < 8; ++l)
+        ASSERT_EQ(q[l], beeline::sad_detail::subpixel_q4(cm[l], c0[l], cp[l])) << cm[l] << " " << c0[l] << " " << cp[l];
+      checked += 8;
+    }
+  }
+  EXPECT_GT(checked, 1000000);
 }
 #endif
 

@@ -13,6 +13,21 @@ endif()
 
 find_program(BEELINE_GXX NAMES g++-12 g++)
 find_program(BEELINE_CLANGXX NAMES clang++-14 clang++)
+if(CMAKE_CROSSCOMPILING)
+  # Cross builds: the host compilers' checks are the host build's; here the
+  # headers compile alone with the cross compiler and the target's flags (so
+  # the NEON code, empty on x86, is held to the rules too), and the consumer
+  # test (a host install and run) is left out.
+  separate_arguments(_target_flags UNIX_COMMAND "${CMAKE_CXX_FLAGS}")
+  set(BEELINE_GXX "")
+  set(BEELINE_CLANGXX "")
+  add_test(NAME rules.headers_compile.cross.cxx17
+    COMMAND ${CMAKE_COMMAND}
+      "-DCOMPILER=${CMAKE_CXX_COMPILER};${_target_flags}" -DSTD=17
+      -DINCLUDE_DIR=${BEELINE_INCLUDE_DIR} "-DEXTRA_INCLUDES=${_eigen_inc}"
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/headers_cross_17
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/compile_headers.cmake)
+endif()
 foreach(compiler IN ITEMS GXX CLANGXX)
   if(NOT BEELINE_${compiler})
     message(STATUS "beeline rules: no ${compiler} found, its compile tests are not registered")
@@ -66,6 +81,9 @@ target_compile_options(beeline_noalloc_test PRIVATE ${BEELINE_WARNINGS} -fno-exc
 add_test(NAME rules.no_allocation_in_kernels COMMAND beeline_noalloc_test)
 
 # Install to a scratch prefix, then build and run a consumer against it.
+if(CMAKE_CROSSCOMPILING)
+  return()
+endif()
 add_test(NAME rules.installed_package_consumer
   COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/../consumer

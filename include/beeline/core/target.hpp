@@ -4,7 +4,7 @@
 //
 //   __AVX2__               -> BEELINE_TARGET_AVX2
 //   __SSE2__ (any x86-64)  -> BEELINE_TARGET_SSE2
-//   __ARM_NEON             -> BEELINE_TARGET_NEON  (no kernel backend yet: scalar)
+//   __ARM_NEON             -> BEELINE_TARGET_NEON  (AArch64, ARMv7-A with -mfpu=neon)
 //   __ARM_FEATURE_DSP      -> BEELINE_TARGET_DSP   (Cortex-M4/M7; no kernel backend yet: scalar)
 //   otherwise              -> BEELINE_TARGET_SCALAR
 //
@@ -16,7 +16,11 @@
 // Independent of the switch, on x86 with g++ or clang every x86 backend is
 // compiled (through function target attributes, without -mavx2), so that the
 // tests can run each backend the machine supports against the scalar code:
-// BEELINE_HAVE_X86_BACKENDS is 1 there. The scalar backend is always compiled.
+// BEELINE_HAVE_X86_BACKENDS is 1 there. On ARM, the NEON backends are compiled
+// whenever the compiler targets NEON (__ARM_NEON; ARMv7-A needs -mfpu=neon, which
+// Debian's arm-linux-gnueabihf default does not give), whatever the switch, so
+// that a BEELINE_FORCE_SCALAR build still tests them: BEELINE_HAVE_NEON_BACKEND
+// is 1 there. The scalar backend is always compiled.
 #pragma once
 
 #define BEELINE_TARGET_ID_SCALAR 0
@@ -29,6 +33,12 @@
 #define BEELINE_HAVE_X86_BACKENDS 1
 #else
 #define BEELINE_HAVE_X86_BACKENDS 0
+#endif
+
+#if defined(__ARM_NEON) && (defined(__GNUC__) || defined(__clang__))
+#define BEELINE_HAVE_NEON_BACKEND 1
+#else
+#define BEELINE_HAVE_NEON_BACKEND 0
 #endif
 
 #if defined(BEELINE_FORCE_SCALAR)
@@ -59,6 +69,9 @@
 #endif
 #if (BEELINE_TARGET_SSE2 || BEELINE_TARGET_AVX2) && !BEELINE_HAVE_X86_BACKENDS
 #error "BEELINE_TARGET: the x86 backends need an x86 target and g++ or clang"
+#endif
+#if BEELINE_TARGET_NEON && !BEELINE_HAVE_NEON_BACKEND
+#error "BEELINE_TARGET: the NEON backends need a NEON target (AArch64, or ARMv7-A with -mfpu=neon) and g++ or clang"
 #endif
 
 namespace beeline {

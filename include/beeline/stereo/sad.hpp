@@ -12,7 +12,8 @@
 // loop after it, the specification, finishes the row (all of it for
 // sad_backend::Scalar, whose calls do nothing). The backend is a template
 // parameter, defaulting to the build's target (core/target.hpp): SSE2
-// (stereo/sad_sse2.hpp), AVX2 (stereo/sad_avx2.hpp), or Scalar; so
+// (stereo/sad_sse2.hpp), AVX2 (stereo/sad_avx2.hpp), NEON (stereo/sad_neon.hpp),
+// or Scalar; so
 // SadMatcher<W, D, sad_backend::Scalar> and SadMatcher<W, D, sad_backend::Avx2>
 // are distinct types that one program can hold side by side.
 //
@@ -36,6 +37,7 @@
 #include "beeline/core/status.hpp"
 #include "beeline/core/target.hpp"
 #include "beeline/stereo/sad_avx2.hpp"
+#include "beeline/stereo/sad_neon.hpp"
 #include "beeline/stereo/sad_sse2.hpp"
 
 namespace beeline {
@@ -55,6 +57,10 @@ namespace sad_detail {
 
 constexpr std::uint16_t cost_none = 0xFFFF;  // no match possible; real costs are <= 225 * 255 = 57375
 static_assert(sad_max_window * sad_max_window * 255 < cost_none, "window sums must fit 16 bits");
+// configure() caps uniqueness_percent at 1000: c0 (100 + p) must fit a 32-bit long (Cortex-M).
+constexpr long sad_max_uniqueness_percent = 1000;
+static_assert(long{sad_max_window * sad_max_window * 255} * (100 + sad_max_uniqueness_percent) <= 2147483647L,
+              "the uniqueness product must fit 32 bits");
 
 inline int absdiff(int a, int b) noexcept { return a > b ? a - b : b - a; }
 
@@ -102,11 +108,13 @@ struct Scalar {
   }
 };
 
-// The build's backend. NEON and DSP have none yet: scalar there.
+// The build's backend. DSP has none yet: scalar there.
 #if BEELINE_TARGET_AVX2
 using Default = Avx2;
 #elif BEELINE_TARGET_SSE2
 using Default = Sse2;
+#elif BEELINE_TARGET_NEON
+using Default = Neon;
 #else
 using Default = Scalar;
 #endif
@@ -126,6 +134,8 @@ template <int MaxWidth, int MaxDisparities, typename Backend = sad_backend::Defa
 class SadMatcher {
   static_assert(MaxWidth >= 3, "MaxWidth must hold a window");
   static_assert(MaxDisparities >= 1 && MaxDisparities <= 64, "disparity ranges up to 64");
+  // d fits best_d_'s uint8 and the Q4 disparity (d + 1/2) * 16 fits int16.
+  static_assert((MaxDisparities - 1) * disparity_one + disparity_one / 2 <= 32767, "Q4 disparities must fit int16");
 
  public:
   static constexpr int max_width = MaxWidth;
@@ -144,7 +154,8 @@ class SadMatcher {
     if (p.window > width || p.window > height) return Status::window_too_large;
     if (p.num_disparities < 1 || p.num_disparities > MaxDisparities || p.num_disparities >= height)
       return Status::bad_disparity_range;
-    if (p.lr_tolerance_q4 < 0 || p.uniqueness_percent < 0 || p.uniqueness_percent > 1000 ||
+    if (p.lr_tolerance_q4 < 0 || p.uniqueness_percent < 0 ||
+        p.uniqueness_percent > sad_detail::sad_max_uniqueness_percent ||
         p.texture_threshold < 0 || p.texture_threshold > 65535)
       return Status::bad_parameter;
     params_ = p;
