@@ -236,6 +236,24 @@ if(NOT "BEELINE_HAVE_CALIBRATE=1" IN_LIST _cli_defs OR NOT BEELINE_HAVE_CALIBRAT
   message(STATUS "beeline tests: calibrate-stereo not built (NLopt missing), its tests are not registered")
   return()
 endif()
+# cli_write_rig(FILE F CX CY W H [TAIL]): a rig file of two upright equidistant fisheye cameras
+# (sim::default_fisheye: focal length F, centre CX, CY, W x H) 0.2 m apart, TAIL appended.
+function(cli_write_rig file f cx cy w h)
+  set(_cam "  camera_model: pinhole
+  distortion_model: equidistant
+  intrinsics: [${f}, ${f}, ${cx}, ${cy}]
+  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]
+  resolution: [${w}, ${h}]
+")
+  file(WRITE ${file} "cam0:
+${_cam}cam1:
+${_cam}  T_cn_cnm1:
+  - [1.0, 0.0, 0.0, 0.0]
+  - [0.0, 1.0, 0.0, 0.0]
+  - [0.0, 0.0, 1.0, 0.2]
+  - [0.0, 0.0, 0.0, 1.0]
+${ARGN}")
+endfunction()
 add_executable(beeline_rig_rotation_check rig_rotation_check.cpp)
 target_link_libraries(beeline_rig_rotation_check PRIVATE beeline::beeline ${NLOPT_LIBRARIES} yaml-cpp
                       nlohmann_json::nlohmann_json tinyxml2::tinyxml2)
@@ -243,24 +261,7 @@ target_compile_options(beeline_rig_rotation_check PRIVATE ${BEELINE_WARNINGS})
 set(_cw ${_w}/calib)
 file(MAKE_DIRECTORY ${_cw})
 # The rig of the rendered frames: sim::default_fisheye(320, 240), f = 75 px, centre (159.5, 119.5).
-file(WRITE ${_cw}/rig.yaml "cam0:
-  camera_model: pinhole
-  distortion_model: equidistant
-  intrinsics: [75.0, 75.0, 159.5, 119.5]
-  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]
-  resolution: [320, 240]
-cam1:
-  camera_model: pinhole
-  distortion_model: equidistant
-  intrinsics: [75.0, 75.0, 159.5, 119.5]
-  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]
-  resolution: [320, 240]
-  T_cn_cnm1:
-  - [1.0, 0.0, 0.0, 0.0]
-  - [0.0, 1.0, 0.0, 0.0]
-  - [0.0, 0.0, 1.0, 0.2]
-  - [0.0, 0.0, 0.0, 1.0]
-")
+cli_write_rig(${_cw}/rig.yaml 75.0 159.5 119.5 320 240)
 cli_run(calib_frames 0 ARGS render --scene terrain -o ${_cw}/frames --width 320 --height 240 --supersample 1
         --height-m 10 --baseline-m 0.001 --roll-deg 2 --rear-error-deg 0.6 -0.9 1.2
         STDOUT_LINES 1 STDERR_LINES 0 SETUP cli_calib_frames)
@@ -310,24 +311,7 @@ cli_run(bad_calib_keeps_old_output 2 ARGS calibrate-stereo ${_cf} ${_cr}
 # and against `beeline fit` on the disparities it wrote; then the bad inputs.
 set(_rw ${_w}/run)
 file(MAKE_DIRECTORY ${_rw})
-file(WRITE ${_rw}/rig.yaml "cam0:
-  camera_model: pinhole
-  distortion_model: equidistant
-  intrinsics: [150.0, 150.0, 319.5, 239.5]
-  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]
-  resolution: [640, 480]
-cam1:
-  camera_model: pinhole
-  distortion_model: equidistant
-  intrinsics: [150.0, 150.0, 319.5, 239.5]
-  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]
-  resolution: [640, 480]
-  T_cn_cnm1:
-  - [1.0, 0.0, 0.0, 0.0]
-  - [0.0, 1.0, 0.0, 0.0]
-  - [0.0, 0.0, 1.0, 0.2]
-  - [0.0, 0.0, 0.0, 1.0]
-beeline:
+cli_write_rig(${_rw}/rig.yaml 150.0 319.5 239.5 640 480 "beeline:
   remap:
     r_max: 1.5
 ")
