@@ -738,6 +738,28 @@ TEST_F(Calibration, RigWriteRefusesABadRigAndLeavesTheFile) {
   for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().filename(), "rig.yaml");
 }
 
+// Found by fuzz_rig and fuzz_opencv_fisheye: values quoted in an error came
+// with the file's line breaks and NUL bytes. Every error is one printable line.
+bool printable_line(const std::string& e) {
+  for (char c : e)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return false;
+  return !e.empty();
+}
+
+TEST(CalibrationErrors, QuotedValuesWithControlCharactersStayOnOneLine) {
+  static const char rig[] = "cam0:\x0a""  camera_model: pi\x00""nhole\x0a""  distortion_model: equidistant\x0a""  intrinsics: [460.629, 460.152, 362.68, 246.049]\x0a""  distoRtion_coeffs: [-0.0123, 0.0045, -0.02, 480]\x0a""cam1:\x0a""  T_cn_cnm1:\x0a""  - [10.0, 0.0, 1.0, 0.2]\x0a""  - [0.0' 0.0, 0.0, 1.0]\x0a""  camera_modcam0:\x0a""  caemer";
+  const beeline::io::RigResult r = beeline::io::parse_rig(std::string(rig, sizeof rig - 1));
+  ASSERT_FALSE(r.ok());
+  EXPECT_TRUE(printable_line(r.error)) << r.error;
+  const beeline::io::StereoResult k = beeline::io::parse_kalibr_camchain(std::string(rig, sizeof rig - 1));
+  ASSERT_FALSE(k.ok());
+  EXPECT_TRUE(printable_line(k.error)) << k.error;
+  static const char ocv[] = "image_width: 640\x0a""image\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""\xff""_height: 480\x0a""camera_name: cam\x0a""came\x00""ra_matrix:\x0a""  rows: 3\x0a""  cols: 3\x0a""  data: [300.0, 0.0, 320\x0e""0, 0.0, 300.0, 240.0, 0.0, 0.0, 1.0]\x0a""distortion_model: equidistant\x0a""distortion_coefficients:\x0a""  rows: 1\x0a""  cols: 4\x0a""  data: [0.01, -0.002, 0.0003, 0.0]\x0a""";
+  const beeline::io::CameraResult c = beeline::io::parse_opencv_fisheye(std::string(ocv, sizeof ocv - 1));
+  ASSERT_FALSE(c.ok());
+  EXPECT_TRUE(printable_line(c.error)) << c.error;
+}
+
 }  // namespace
 
 #endif  // BEELINE_HAVE_CALIBRATION_IO

@@ -67,6 +67,30 @@ TEST_F(FuzzRegressionImage, SixteenBitColourPpmReadsAsLumaOfItsChannels) {
     }
   EXPECT_GT(nonzero, 1);  // the check sees real values
 }
+// fuzz_image_io: PNM header numbers beyond int. stb v2.27 accumulates them
+// in an int without a check (signed overflow, UBSan in the fuzz build); they
+// are refused before stb reads them. Numbers that fit still read.
+TEST_F(FuzzRegressionImage, PnmHeaderNumberBeyondIntIsRefused) {
+  for (const char* header : {"P6  22 11111111111111111111120 255\n", "P5 2147483648 1 255\n", "P5 # c\n 4 1 99999999999\n"}) {
+    const auto img = beeline::io::load_grey(write_raw("big.ppm", std::string(header) + std::string(16, '\x7f')));
+    ASSERT_FALSE(img.ok()) << header;
+    EXPECT_NE(img.error.find("PNM header: a number above 2147483647"), std::string::npos) << img.error;
+  }
+  const auto ok = beeline::io::load_grey(write_raw("ok.pgm", std::string("P5\n# 99999999999 in a comment\n4 1 255\n") + "abcd"));
+  ASSERT_TRUE(ok.ok()) << ok.error;
+  EXPECT_EQ(ok.width, 4);
+  EXPECT_EQ(ok.pixels[3], 'd');
+}
+
+// fuzz_image_io: a broken PNG (two IHDR chunks) whose stb failure reason
+// ended up in the error with a line break; errors are one printable line.
+TEST_F(FuzzRegressionImage, UnreadablePngErrorIsOnePrintableLine) {
+  static const char png[] = "\x89""PNG\x0d""\x0a""\x1a""\x0a""\x00""\x00""\x00""\x0d""IHDR\x00""\x00""\x00""\x01""\x00""\x00""\x00""\x02""\x08""\x06""\x00""\x00""\x00""\x99""\x81""\xb6""NG\x0d""\x0a""\x1a""\x0a""\x00""\x00""\x00""\x0d""IHDR\x00""\x00""\x00""\x01""\xf5""\xfb""\xcf""_\x00""\x0a""\x1e""\x03""\xf9""#6+\x9d""\x00""\x00""\x00""\x00""IEND\xae""B`\x82""";
+  const auto img = beeline::io::load_grey(write_raw("broken.png", std::string(png, sizeof png - 1)));
+  ASSERT_FALSE(img.ok());
+  for (char c : img.error) EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20 || c == 0x7f) << img.error;
+}
+
 #endif
 
 // fuzz_plane_fit: a ray table out of its format (set by hand or read from

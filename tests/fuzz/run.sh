@@ -6,7 +6,9 @@
 # ft: features) and leaves the logs, new corpus units and any crashing input
 # in build/fuzz/run/<harness>/.
 #   tests/fuzz/run.sh [SECONDS_EACH] [HARNESS...]     (default 30 s, all)
-# Environment: BEELINE_FUZZ_BUILD (build/fuzz), BEELINE_FUZZ_JOBS (2).
+# Environment: BEELINE_FUZZ_BUILD (build/fuzz), BEELINE_FUZZ_JOBS (2),
+# BEELINE_FUZZ_SEED (1: the same code explores the same way, so that CI is
+# repeatable; 0: libFuzzer picks a seed, for open-ended runs).
 # A crash's input reruns alone with: build/fuzz/tests/fuzz/<harness> <file>.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -27,7 +29,7 @@ one() {
   rm -rf "$dir" && mkdir -p "$dir/corpus" "$dir/artifacts"
   cp tests/fuzz/corpus/"$name"/* "$dir/corpus/"
   local rc=0
-  "$build/tests/fuzz/$name" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
+  "$build/tests/fuzz/$name" -max_total_time="$seconds" -seed="${BEELINE_FUZZ_SEED:-1}" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
     -print_final_stats=1 -artifact_prefix="$dir/artifacts/" "$dir/corpus" >"$dir/log" 2>&1 || rc=$?
   if [ $rc -ne 0 ] || grep -qE "ERROR: (Address|Leak|Undefined)Sanitizer|runtime error:|==ERROR" "$dir/log"; then
     echo "FAIL $name (exit $rc), see $dir/log:" >&2

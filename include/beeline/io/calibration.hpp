@@ -146,9 +146,12 @@ struct OpenCvKeys {
 
 namespace calib_detail {
 
+// Control characters (line breaks, tabs, NUL ...), which a value quoted
+// from the file may hold, become spaces: an error is one printable line.
 inline std::string one_line(std::string s) {
   for (char& c : s) {
-    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) c = ' ';
   }
   while (!s.empty() && s.back() == ' ') s.pop_back();
   return s;
@@ -852,7 +855,7 @@ template <typename Parse>
 inline RigResult rig_guard(Parse&& parse) {
   RigResult r;
   try {
-    r.error = parse(r.rig);
+    r.error = one_line(parse(r.rig));
   } catch (const std::exception& e) {
     r.error = one_line(e.what());
   }
@@ -874,7 +877,7 @@ inline StereoResult parse_kalibr_camchain(const std::string& text) {
   try {
     YAML::Node root;
     if (!calib_detail::load_yaml(text, root, r.error)) return r;
-    r.error = calib_detail::parse_kalibr_root(root, r.stereo);
+    r.error = calib_detail::one_line(calib_detail::parse_kalibr_root(root, r.stereo));
   } catch (const std::exception& e) {
     r.error = calib_detail::one_line(e.what());
   }
@@ -899,7 +902,7 @@ inline StereoResult parse_basalt_calibration(const std::string& text) {
   StereoResult r;
   try {
     const calib_detail::json doc = calib_detail::json::parse(text);
-    r.error = calib_detail::parse_basalt_json(doc, r.stereo);
+    r.error = calib_detail::one_line(calib_detail::parse_basalt_json(doc, r.stereo));
   } catch (const calib_detail::json::parse_error& e) {
     r.error = "JSON syntax error: " + calib_detail::one_line(e.what());
   } catch (const std::exception& e) {
@@ -943,8 +946,9 @@ inline CameraResult parse_opencv_fisheye(const std::string& text, const OpenCvKe
     }
     if (r.ok()) r.error = calib_detail::ocv_camera(doc, keys, r.camera);
   } catch (const std::exception& e) {
-    r.error = calib_detail::one_line(e.what());
+    r.error = e.what();
   }
+  r.error = calib_detail::one_line(std::move(r.error));
   return r;
 }
 

@@ -43,6 +43,36 @@ struct GreyImage {
 
 namespace detail {
 
+// stb v2.27 reads a binary PNM's width, height and maxval into an int with
+// no overflow check (undefined behaviour, found by tests/fuzz): the header is
+// read here first, by stb's rules (whitespace, '#' comments to the end of the
+// line), and a number above 2^31 - 1 is refused before stb sees it.
+inline bool pnm_header_numbers_fit(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return true;  // stb reports the failure to open
+  const int p = std::fgetc(f), t = std::fgetc(f);
+  bool fit = true;
+  if (p == 'P' && (t == '5' || t == '6')) {
+    const auto space = [](int c) { return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r'; };
+    int c = std::fgetc(f);
+    for (int n = 0; n < 3 && fit; ++n) {
+      for (;;) {
+        while (c != EOF && space(c)) c = std::fgetc(f);
+        if (c != '#') break;
+        while (c != EOF && c != '\n' && c != '\r') c = std::fgetc(f);
+      }
+      long long v = 0;
+      while (fit && c >= '0' && c <= '9') {
+        v = v * 10 + (c - '0');
+        fit = v <= 2147483647LL;
+        c = std::fgetc(f);
+      }
+    }
+  }
+  std::fclose(f);
+  return fit;
+}
+
 // True for a binary colour PNM (P6) of more than 8 bits (maxval > 255).
 // stb v2.27 converts those to grey through its 8-bit path and then reads
 // past the end of its buffer (heap overflow, found by tests/fuzz): they are
@@ -62,11 +92,17 @@ inline bool is_pnm16_colour(const std::string& path) {
 inline GreyImage load_grey(const std::string& path) {
   GreyImage img;
   int w = 0, h = 0, channels = 0;
+  if (!detail::pnm_header_numbers_fit(path)) {
+    img.error = path + ": cannot read image (PNM header: a number above 2147483647)";
+    return img;
+  }
   const int want = detail::is_pnm16_colour(path) ? 3 : 1;
   stbi_uc* data = stbi_load(path.c_str(), &w, &h, &channels, want);
   if (!data) {
-    const char* why = stbi_failure_reason();
-    img.error = path + ": cannot read image (" + (why ? why : "unknown reason") + ")";
+    std::string why = stbi_failure_reason() ? stbi_failure_reason() : "unknown reason";
+    for (char& c : why)  // one printable line, whatever stb's reason holds
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+    img.error = path + ": cannot read image (" + why + ")";
     return img;
   }
   if (w <= 0 || h <= 0) {  // stb v2.27 returns a buffer for a PNM header whose size reads as 0
