@@ -315,8 +315,8 @@ void add_demo(CLI::App& app) {
   CLI::App* d = app.add_subcommand(
       "demo",
       "Fly the synthetic world (run-in, terrain following at 10 m, banked turn, gorge) in closed loop with the "
-      "flight controller, the embedded pipeline on every frame as its input; writes DIR/demo.csv, DIR/attitude_height.png, DIR/clearance.png, "
-      "DIR/disparity_overlay.png, DIR/summary.md (also printed)");
+      "flight controller, the embedded pipeline on every frame as its input; writes DIR/demo.csv, "
+      "DIR/attitude_height.png, DIR/clearance.png, DIR/disparity_overlay.png, DIR/summary.md (also printed)");
   d->add_option("-o,--output", o.out, "Output folder (created)")->capture_default_str();
   d->add_option("--seconds", o.seconds, "Flight time, s (0.1 to 600)")->capture_default_str();
   d->add_option("--rate", o.rate_hz, "Camera rate, Hz (1 to 240)")->capture_default_str();

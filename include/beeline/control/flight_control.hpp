@@ -73,7 +73,7 @@ struct FlightControlConfig {
 template <typename T>
 struct ControlInputs {
   // Vision (the latest estimate, relative to the ground plane).
-  bool vision_fresh = false;  // a new estimate since the last update()
+  bool vision_fresh = false;  // an estimate arrived since the last update()
   bool vision_valid = false;  // the latest estimate is a measurement
   T vision_age_s = T(0);      // since the latest valid estimate was taken
   T roll_rad = T(0);
