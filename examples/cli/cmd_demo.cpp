@@ -363,7 +363,7 @@ int run_demo() {
   if (!std::isfinite(o.ransac_threshold_px) || o.ransac_threshold_px < 0.05 || o.ransac_threshold_px > 4.0)
     return fail("--ransac-threshold " + num(o.ransac_threshold_px) + ": must be 0.05 to 4");
   // Row k looks at r_k = r_max (k + 1/2) / H: the fit takes the rows with r_k < fit_r_max.
-  const int fit_rows = std::clamp(static_cast<int>(std::ceil(o.fit_r_max * remap_h / o.r_max - 0.5)), 1, remap_h);
+  const int fit_rows = sim::near_field_rows(o.fit_r_max, o.r_max, remap_h);
   const long frames = std::max(1L, std::lround(o.seconds * o.rate_hz));
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
@@ -407,15 +407,8 @@ int run_demo() {
   const sim::StereoRenderer renderer(rig, 1);
   // Only the raw pixels a remap tap reads (and their bilinear neighbours)
   // are rendered: the rest of the fisheye frame never reaches the pipeline.
-  std::vector<std::uint8_t> mask(static_cast<std::size_t>(o.raw_width) * static_cast<std::size_t>(o.raw_height), 0);
+  const std::vector<std::uint8_t> mask = sim::remap_read_mask({&front_table, &rear_table}, o.raw_width, o.raw_height);
   long masked = 0;
-  for (const beeline::RemapTableView* t : {&front_table, &rear_table})
-    for (std::uint32_t i = 0; i < t->row_start[remap_h]; ++i) {
-      const int x0 = t->taps[i].x, y0 = t->taps[i].y;
-      for (int y = std::max(0, y0 - 1); y <= std::min(o.raw_height - 1, y0 + 2); ++y)
-        for (int x = std::max(0, x0 - 1); x <= std::min(o.raw_width - 1, x0 + 2); ++x)
-          mask[static_cast<std::size_t>(y) * static_cast<std::size_t>(o.raw_width) + static_cast<std::size_t>(x)] = 1;
-    }
   for (std::uint8_t m : mask) masked += m;
   sim::RenderOptions ro;
   ro.mask = mask.data();
@@ -426,7 +419,7 @@ int run_demo() {
   std::vector<Row> rows(static_cast<std::size_t>(frames));
   std::vector<std::uint8_t> front, rear;
   std::vector<beeline::disparity_q4> truth_q4(static_cast<std::size_t>(remap_w * remap_h));
-  std::vector<beeline::disparity_q4> near_field(truth_q4.size(), beeline::disparity_border);
+  std::vector<beeline::disparity_q4> near_field;
   const long overlay_frame = std::min(frames - 1, static_cast<long>(0.40 * static_cast<double>(frames)));
   std::vector<std::uint8_t> overlay_grey;
   std::vector<beeline::disparity_q4> overlay_disp;
@@ -452,11 +445,8 @@ int run_demo() {
     rps.seed = o.seed * 7919ull + static_cast<std::uint64_t>(f);
     rps.threshold_px = static_cast<float>(o.ransac_threshold_px);
     // The fit sees the near field only: the rows beyond are left invalid.
-    for (int k = 0; k < fit_rows; ++k)
-      std::copy(disp.row(k), disp.row(k) + remap_w, near_field.data() + static_cast<std::size_t>(k) * remap_w);
     beeline::RansacResult<double> rr;
-    const Status fs = beeline::fit_plane_ransac(beeline::ImageView<const beeline::disparity_q4>(near_field.data(), remap_w, remap_h),
-                                                *rays, rng.k_m_px, rps, rr);
+    const Status fs = sim::fit_near_field(disp, fit_rows, *rays, rng.k_m_px, rps, near_field, rr);
     beeline::Clearance<double> cyl;
     const Status cs = beeline::cylinder_clearance(disp, rng, cyl);
     beeline::Balance<double> bal;

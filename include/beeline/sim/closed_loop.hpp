@@ -29,6 +29,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <initializer_list>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -52,6 +53,40 @@
 namespace beeline::sim {
 
 // ---------------------------------------------------------------- vision
+
+// The raw pixels the remap tables read (each tap and its bilinear
+// neighbours), 1 in a raw_width x raw_height mask: the renderer draws only
+// those, the rest of the fisheye frame never reaches the pipeline.
+inline std::vector<std::uint8_t> remap_read_mask(std::initializer_list<const RemapTableView*> tables, int raw_width,
+                                                 int raw_height) {
+  std::vector<std::uint8_t> mask(static_cast<std::size_t>(raw_width) * static_cast<std::size_t>(raw_height), 0);
+  for (const RemapTableView* t : tables)
+    for (std::uint32_t i = 0; i < t->row_start[t->height]; ++i) {
+      const int x0 = t->taps[i].x, y0 = t->taps[i].y;
+      for (int y = std::max(0, y0 - 1); y <= std::min(raw_height - 1, y0 + 2); ++y)
+        for (int x = std::max(0, x0 - 1); x <= std::min(raw_width - 1, x0 + 2); ++x)
+          mask[static_cast<std::size_t>(y) * static_cast<std::size_t>(raw_width) + static_cast<std::size_t>(x)] = 1;
+    }
+  return mask;
+}
+
+// The near field the plane fit takes: the rows with r_k < fit_r_max, where row
+// k looks at r_k = r_max (k + 1/2) / height. At least one row.
+inline int near_field_rows(double fit_r_max, double r_max, int height) {
+  return std::clamp(static_cast<int>(std::ceil(fit_r_max * height / r_max - 0.5)), 1, height);
+}
+
+// RANSAC on rows 0 .. rows - 1 of disp; `scratch` (disp's size) holds the
+// copy, the rows beyond left invalid.
+template <int MaxW, int MaxH>
+Status fit_near_field(ImageView<const disparity_q4> disp, int rows, const RayTable<MaxW, MaxH>& rays, double k_m_px,
+                             const RansacParams& p, std::vector<disparity_q4>& scratch, RansacResult<double>& out) {
+  const std::size_t w = static_cast<std::size_t>(disp.width);
+  scratch.assign(w * static_cast<std::size_t>(disp.height), disparity_border);
+  for (int k = 0; k < std::min(rows, disp.height); ++k)
+    std::copy(disp.row(k), disp.row(k) + disp.width, scratch.data() + static_cast<std::size_t>(k) * w);
+  return fit_plane_ransac(ImageView<const disparity_q4>(scratch.data(), disp.width, disp.height), rays, k_m_px, p, out);
+}
 
 struct VisionConfig {
   int raw_width = 320;   // f = 300 px x height / 960 (default_fisheye)
@@ -97,8 +132,7 @@ class VisionSystem {
         !(c.fit_r_max <= c.r_max) || !(c.ransac_threshold_px > 0.0f))
       return fail("vision", Status::bad_parameter);
     // Row k looks at r_k = r_max (k + 1/2) / H.
-    fit_rows_ = std::clamp(static_cast<int>(std::ceil(c.fit_r_max * remap_h / c.r_max - 0.5)), 1, remap_h);
-    near_field_.assign(static_cast<std::size_t>(remap_w * remap_h), disparity_border);
+    fit_rows_ = near_field_rows(c.fit_r_max, c.r_max, remap_h);
     rig_ = default_rig(c.raw_width, c.raw_height, c.baseline_m);
     rp_ = RemapParams{};
     rp_.r_max = c.r_max;
@@ -126,15 +160,7 @@ class VisionSystem {
     if (Status s = generate_ray_table(rayp, *rays_); s != Status::ok) return fail("rays", s);
     if (Status s = make_ranging(c.baseline_m, remap_h, c.r_max, rng_); s != Status::ok) return fail("ranging", s);
     renderer_ = std::make_unique<StereoRenderer>(rig_, 1);
-    // Only the raw pixels a remap tap reads (and their bilinear neighbours).
-    mask_.assign(static_cast<std::size_t>(c.raw_width) * static_cast<std::size_t>(c.raw_height), 0);
-    for (const RemapTableView& t : tables_)
-      for (std::uint32_t i = 0; i < t.row_start[remap_h]; ++i) {
-        const int x0 = t.taps[i].x, y0 = t.taps[i].y;
-        for (int y = std::max(0, y0 - 1); y <= std::min(c.raw_height - 1, y0 + 2); ++y)
-          for (int x = std::max(0, x0 - 1); x <= std::min(c.raw_width - 1, x0 + 2); ++x)
-            mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(c.raw_width) + static_cast<std::size_t>(x)] = 1;
-      }
+    mask_ = remap_read_mask({&tables_[0], &tables_[1]}, c.raw_width, c.raw_height);
     ready_ = true;
     return Status::ok;
   }
@@ -165,11 +191,8 @@ class VisionSystem {
       RansacParams rps;
       rps.seed = seed * 7919ull + 1;
       rps.threshold_px = c_.ransac_threshold_px;
-      for (int k = 0; k < fit_rows_; ++k)
-        std::copy(disp.row(k), disp.row(k) + remap_w, near_field_.data() + static_cast<std::size_t>(k) * remap_w);
       RansacResult<double> rr;
-      if (fit_plane_ransac(ImageView<const disparity_q4>(near_field_.data(), remap_w, remap_h), *rays_, rng_.k_m_px, rps,
-                           rr) == Status::ok) {
+      if (fit_near_field(disp, fit_rows_, *rays_, rng_.k_m_px, rps, near_field_, rr) == Status::ok) {
         e.plane_ok = true;
         e.roll_rad = rr.plane.roll_rad;
         e.pitch_rad = rr.plane.pitch_rad;
