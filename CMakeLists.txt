@@ -42,6 +42,7 @@ set(BEELINE_DATA_DIR "${_default_data}" CACHE PATH "Folder holding stereo/ and c
 if(BEELINE_BUILD_PORTS)
   if(BEELINE_BUILD_TESTS)
     enable_testing()  # before the ports register their tests
+    include(${PROJECT_SOURCE_DIR}/cmake/BeelineGoogleTest.cmake)
   endif()
   add_subdirectory(ports)
 endif()

@@ -15,4 +15,4 @@ include(${CMAKE_CURRENT_LIST_DIR}/linux-cross-common.cmake)
 
 # No binfmt_misc on the build machines: ctest and gtest_discover_tests start
 # every target binary through the emulator.
-set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64 -L /usr/${BEELINE_CROSS_TRIPLE})
+set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64 -L /usr/${BEELINE_CROSS_TRIPLE} ${BEELINE_CROSS_EMULATOR_ENV})

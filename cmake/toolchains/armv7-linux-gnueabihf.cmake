@@ -18,4 +18,4 @@ set(CMAKE_CXX_FLAGS_INIT "-march=armv7-a -mfpu=neon -mfloat-abi=hard -Wno-psabi"
 
 include(${CMAKE_CURRENT_LIST_DIR}/linux-cross-common.cmake)
 
-set(CMAKE_CROSSCOMPILING_EMULATOR qemu-arm -cpu cortex-a15 -L /usr/${BEELINE_CROSS_TRIPLE})
+set(CMAKE_CROSSCOMPILING_EMULATOR qemu-arm -cpu cortex-a15 -L /usr/${BEELINE_CROSS_TRIPLE} ${BEELINE_CROSS_EMULATOR_ENV})

@@ -8,7 +8,7 @@ target_include_directories(beeline_frame_pairing INTERFACE ${CMAKE_CURRENT_SOURC
 target_compile_features(beeline_frame_pairing INTERFACE cxx_std_17)
 
 if(BEELINE_BUILD_TESTS)
-  find_package(GTest REQUIRED)
+  include(${PROJECT_SOURCE_DIR}/cmake/BeelineGoogleTest.cmake)
   include(GoogleTest)
   add_executable(beeline_frame_pairing_tests tests/frame_pairing_test.cpp)
   target_link_libraries(beeline_frame_pairing_tests PRIVATE beeline_frame_pairing GTest::gtest GTest::gtest_main)
@@ -42,9 +42,15 @@ target_compile_options(beeline_camera_probe PRIVATE ${BEELINE_WARNINGS})
 # must fail with a clear message and a non-zero status. Turn this off on a
 # board with cameras attached.
 option(BEELINE_TEST_NO_CAMERA "Test that the capture fails clearly when no camera is attached" ON)
-if(BEELINE_BUILD_TESTS AND BEELINE_TEST_NO_CAMERA AND NOT CMAKE_CROSSCOMPILING)
+# A cross build runs it under the emulator: the target's libcamera starts,
+# finds no camera and stops.
+if(BEELINE_BUILD_TESTS AND BEELINE_TEST_NO_CAMERA AND (NOT CMAKE_CROSSCOMPILING OR CMAKE_CROSSCOMPILING_EMULATOR))
+  set(_probe_cmd "")
+  if(CMAKE_CROSSCOMPILING)
+    string(JOIN ";" _probe_cmd ${CMAKE_CROSSCOMPILING_EMULATOR} "")
+  endif()
   add_test(NAME ports.camera_probe_without_cameras
-           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:beeline_camera_probe>;--frames;3"
+           COMMAND ${CMAKE_COMMAND} "-DCMD=${_probe_cmd}$<TARGET_FILE:beeline_camera_probe>;--frames;3"
                    "-DEXPECT=beeline-camera-probe: error: (no camera found|only one camera found)"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/expect_error.cmake)
   set_tests_properties(ports.camera_probe_without_cameras PROPERTIES ENVIRONMENT "LIBCAMERA_LOG_LEVELS=*:ERROR" TIMEOUT 60)

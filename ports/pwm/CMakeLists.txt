@@ -5,7 +5,7 @@ target_include_directories(beeline_pwm INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_compile_features(beeline_pwm INTERFACE cxx_std_17)
 
 if(BEELINE_BUILD_TESTS)
-  find_package(GTest REQUIRED)
+  include(${PROJECT_SOURCE_DIR}/cmake/BeelineGoogleTest.cmake)
   include(GoogleTest)
   add_executable(beeline_pwm_tests tests/sysfs_pwm_test.cpp)
   target_link_libraries(beeline_pwm_tests PRIVATE beeline_pwm GTest::gtest GTest::gtest_main)
