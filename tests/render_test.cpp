@@ -42,7 +42,7 @@ using Matcher = SadMatcher<256, 32>;
 
 // Remapped front/rear -> Scharr along the rows -> SAD, bidirectional.
 std::vector<disparity_q4> match_pair(const std::vector<std::uint8_t>& front, const std::vector<std::uint8_t>& rear,
-                                     int w, int h, int disparities, int window, int shift) {
+                                     int w, int h, int disparities, int window, int shift, bool lr_average = false) {
   std::vector<std::uint8_t> ff(front.size()), fr(rear.size());
   EXPECT_EQ(scharr_u8({front.data(), w, h}, {ff.data(), w, h}, Axis::y, shift), Status::ok);
   EXPECT_EQ(scharr_u8({rear.data(), w, h}, {fr.data(), w, h}, Axis::y, shift), Status::ok);
@@ -51,6 +51,7 @@ std::vector<disparity_q4> match_pair(const std::vector<std::uint8_t>& front, con
   mp.window = window;
   mp.num_disparities = disparities;
   mp.lr_check = true;
+  mp.lr_average = lr_average;
   EXPECT_EQ(m->configure(mp, w, h), Status::ok);
   std::vector<disparity_q4> d(front.size());
   EXPECT_EQ(m->match({ff.data(), w, h}, {fr.data(), w, h}, {d.data(), w, h}), Status::ok);
@@ -304,6 +305,21 @@ TEST(Render, ArenaEndToEndRadialAccuracy) {
   EXPECT_LT(f.sigma_m, 0.015);
   EXPECT_LT(f.disp_rms_px, 0.13);
   EXPECT_LT(std::fabs(f.disp_mean_px), 0.03);
+
+  // MatchParams::lr_average: each kept disparity averaged with the reverse
+  // one where it lands. Measured: density 94.2 %, mean 0.77 %, max 5.7 %,
+  // disparity rms 0.096 px; still above the 0.6 % goal.
+  const std::vector<disparity_q4> da = match_pair(fr, rr, p.width, p.height, 16, 9, scharr_default_shift, true);
+  const RangeFigures fa = range_figures(da, t, table);
+  std::printf("arena, lr_average: density %.1f %%, |radial error| mean %.2f %% max %.2f %%, sigma %.4f m (mean %+.4f m), "
+              "disparity rms %.3f px (mean %+.3f)\n",
+              100.0 * fa.density(), fa.mean_abs_pct, fa.max_abs_pct, fa.sigma_m, fa.mean_m, fa.disp_rms_px,
+              fa.disp_mean_px);
+  EXPECT_NEAR(fa.density(), f.density(), 0.005);  // the same pixels are kept
+  EXPECT_LT(fa.mean_abs_pct, 0.85);
+  EXPECT_LT(fa.mean_abs_pct, f.mean_abs_pct - 0.08);
+  EXPECT_LT(fa.disp_rms_px, 0.105);
+  EXPECT_LT(std::fabs(fa.disp_mean_px), 0.02);
 }
 
 }  // namespace

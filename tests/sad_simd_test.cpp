@@ -105,6 +105,7 @@ Case random_case(std::mt19937& rng, int w, int window, int num_disp, int i) {
   c.p.num_disparities = num_disp;
   c.p.lr_check = i % 4 != 3;
   c.p.lr_tolerance_q4 = std::uniform_int_distribution<int>(0, 24)(rng);
+  c.p.lr_average = i % 2 == 0;
   c.p.uniqueness_percent = i % 3 == 0 ? std::uniform_int_distribution<int>(1, 30)(rng) : 0;
   c.p.texture_threshold = i % 5 == 1 ? std::uniform_int_distribution<int>(1, 60 * window * window)(rng) : 0;
   const Kind kinds[] = {Kind::noisy_shift, Kind::noisy_shift, Kind::quantised, Kind::binary_inverted, Kind::noisy_shift,

@@ -118,7 +118,23 @@ std::vector<int> reference_match(const Gray& f, const Gray& b, const MatchParams
       if (v < 0) continue;
       const int kr = k + static_cast<int>(std::floor(v / 16.0 + 0.5));
       const int rv = rear[idx(c, kr)];
-      if (rv < 0 || std::abs(v - rv) > p.lr_tolerance_q4) out[idx(c, k)] = beeline::disparity_lr_mismatch;
+      if (rv < 0 || std::abs(v - rv) > p.lr_tolerance_q4) {
+        out[idx(c, k)] = beeline::disparity_lr_mismatch;
+        continue;
+      }
+      if (!p.lr_average) continue;
+      // The mean of the forward disparity and the reverse one at the rear
+      // position it lands on, k + v / 16, linear between the rear rows about
+      // it, rounded to the nearest 1/16 (halves up); kept as is where either
+      // rear row has no estimate.
+      const double land = k + v / 16.0;
+      const int k0 = static_cast<int>(std::floor(land));
+      const double a = land - k0;
+      const int r0 = rear[idx(c, k0)];
+      const int r1 = a > 0.0 ? rear[idx(c, k0 + 1)] : 0;
+      if (r0 < 0 || r1 < 0) continue;
+      const double reverse = (1.0 - a) * r0 + a * r1;
+      out[idx(c, k)] = static_cast<int>(std::floor(0.5 * (v + reverse) + 0.5));
     }
   }
   return out;
@@ -161,6 +177,7 @@ TEST(SadMatcher, MatchesBruteForceReferenceOnRandomPairs) {
     p.num_disparities = std::uniform_int_distribution<int>(1, std::min(40, h - 1))(rng);
     p.lr_check = trial % 4 != 0;
     p.lr_tolerance_q4 = std::uniform_int_distribution<int>(0, 24)(rng);
+    p.lr_average = p.lr_check && trial % 2 == 1;
     p.uniqueness_percent = trial % 3 == 0 ? std::uniform_int_distribution<int>(1, 30)(rng) : 0;
     p.texture_threshold = trial % 5 == 0 ? std::uniform_int_distribution<int>(1, 60 * p.window * p.window)(rng) : 0;
     Gray f(w, h), b(w, h);

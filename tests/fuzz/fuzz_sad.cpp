@@ -52,6 +52,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   p.num_disparities = in.ConsumeIntegralInRange(0, max_d + 2);
   p.lr_check = in.ConsumeBool();
   p.lr_tolerance_q4 = in.ConsumeIntegralInRange(-1, 40);
+  p.lr_average = (p.lr_tolerance_q4 & 1) != 0;  // derived: the corpora keep their meaning
   p.uniqueness_percent = in.ConsumeBool() ? 0 : in.ConsumeIntegralInRange(-1, 1001);
   p.texture_threshold = in.ConsumeBool() ? 0 : in.ConsumeIntegralInRange(-1, 65536);
   const int fs = w + in.ConsumeIntegralInRange(0, 5);

@@ -49,6 +49,12 @@ struct MatchParams {
   int lr_tolerance_q4 = 16;    // largest |forward - reverse| kept, in 1/16 px
   int uniqueness_percent = 0;  // reject if another d (not a neighbour) costs <= (1 + p/100) C0; 0: off
   int texture_threshold = 0;   // reject if the window's sum of |F - 128| is below this; 0: off
+  // With lr_check: a kept pixel's output is the mean of its forward disparity
+  // and the reverse disparity where it lands (interpolated between the two
+  // rear rows about k + v). The two sub-pixel estimates come from different
+  // windows, so their errors partly cancel: the arena's disparity RMS drops
+  // from 0.112 to 0.096 px (README). Off: the forward disparity, as matched.
+  bool lr_average = false;
 };
 
 constexpr int sad_max_window = 15;
@@ -429,16 +435,38 @@ class SadMatcher {
   // A front pixel with disparity v is kept when the rear pixel it lands on,
   // row k + round(v), has a reverse disparity within the tolerance of v.
   // That row is at most k + nd(k) - 1 <= h - 1 - r, so it was decided.
+  // lr_average: rear rows k0 = k + floor(v) and k0 + 1 (only read when the
+  // fraction a = v mod 16 is non-zero, so v < (nd - 1) 16 and k0 + 1 <=
+  // k + nd - 1: decided and still in the ring) give the reverse disparity at
+  // k + v, ((16 - a) rv0 + a rv1) / 16; the output is the mean with v,
+  // (16 v + (16 - a) rv0 + a rv1 + 16) >> 5, rounded half up (all terms
+  // non-negative, at most 2^15 * 32: int). An invalid rv0 or rv1 keeps v.
   void check_row(disparity_q4* out, int k) noexcept {
     const int tol = params_.lr_tolerance_q4;
+    const bool average = params_.lr_average;
     for (int c = 0; c < width_; ++c) {
       const int v = out[c];
       if (v < 0) continue;
       const int rv = rear_row(k + ((v + disparity_one / 2) >> disparity_frac_bits))[c];
-      if (rv < 0 || sad_detail::absdiff(v, rv) > tol) out[c] = disparity_lr_mismatch;
+      if (rv < 0 || sad_detail::absdiff(v, rv) > tol) {
+        out[c] = disparity_lr_mismatch;
+        continue;
+      }
+      if (!average) continue;
+      const int k0 = k + (v >> disparity_frac_bits);
+      const int a = v & (disparity_one - 1);
+      const int rv0 = rear_row(k0)[c];
+      const int rv1 = a != 0 ? rear_row(k0 + 1)[c] : 0;
+      if (rv0 < 0 || rv1 < 0) continue;
+      const int sum = disparity_one * v + (disparity_one - a) * rv0 + a * rv1;
+      out[c] = static_cast<disparity_q4>((sum + disparity_one) >> (disparity_frac_bits + 1));
     }
   }
 
+  // All zero until configure(): with every member zero-initialized, a
+  // static matcher is placed in .bss (a nonzero default here would put the
+  // whole object, 52.6 KB at the reference size, in .data, whose initial
+  // image firmware also carries in flash).
   MatchParams params_{};
   int width_ = 0;
   int height_ = 0;
