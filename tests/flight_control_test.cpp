@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 
 #include "beeline/control/flight_control.hpp"
 #include "beeline/control/guidance.hpp"
@@ -157,6 +158,186 @@ TEST(FlightControl, VisionLossHoldsRatesOnTheImu) {
   // Stale: older than the timeout counts as lost.
   in.vision_age_s = 1.0;
   EXPECT_FALSE(c.update(in).vision_ok);
+}
+
+// An IMU sample the controller cannot use (NaN, beyond the gyro's range, or
+// flagged by the caller's check): no loop can run, so the surfaces hold
+// exactly where they were; back within imu_hold_s, every loop continues from
+// the held surfaces; longer, the controller hands back (zero outputs, mode
+// handed_back) until it is engaged again.
+TEST(FlightControl, ImuFaultHoldsTheSurfacesThenHandsBack) {
+  for (ControlLayout layout : {ControlLayout::cascade, ControlLayout::collapsed}) {
+    FlightControlConfig<double> cfg;
+    cfg.layout = layout;
+    FlightController<double> c;
+    ASSERT_EQ(c.configure(cfg), Status::ok);
+    ControlInputs<double> in = level(8.0);
+    in.roll_rad = 0.2;
+    ASSERT_EQ(c.engage(in, 0.0, 0.0), Status::ok);
+    beeline::ControlOutputs<double> o;
+    for (int k = 0; k < 20; ++k) {
+      in.vision_fresh = k % 7 == 0;
+      o = c.update(in);
+    }
+    ASSERT_EQ(o.mode, beeline::ControlMode::tracking);
+    ASSERT_NE(o.aileron_rad, 0.0);
+    // Three kinds of bad sample, each for less than imu_hold_s (0.1 s = 10 periods), then good again.
+    for (int kind = 0; kind < 3; ++kind) {
+      ControlInputs<double> bad = in;
+      if (kind == 0) bad.roll_rate_rad_s = NAN;
+      if (kind == 1) bad.pitch_rate_rad_s = 50.0;
+      if (kind == 2) bad.imu_valid = false;
+      const double a0 = o.aileron_rad, e0 = o.elevator_rad;
+      for (int k = 0; k < 10; ++k) {
+        o = c.update(bad);
+        ASSERT_EQ(o.mode, beeline::ControlMode::surface_hold) << kind << " " << k;
+        EXPECT_FALSE(o.imu_ok);
+        EXPECT_EQ(o.aileron_rad, a0) << "held exactly";
+        EXPECT_EQ(o.elevator_rad, e0);
+        EXPECT_NEAR(o.hold_s, (k + 1) * cfg.control_period_s, 1e-12);
+      }
+      o = c.update(in);
+      EXPECT_EQ(o.mode, beeline::ControlMode::tracking) << kind;
+      EXPECT_TRUE(o.imu_ok);
+      EXPECT_LE(std::fabs(o.aileron_rad - a0), 4.0 * cfg.control_period_s + 1e-12) << "continues from the held surface";
+      EXPECT_LE(std::fabs(o.elevator_rad - e0), 4.0 * cfg.control_period_s + 1e-12);
+      EXPECT_TRUE(std::isfinite(o.aileron_rad) && std::isfinite(o.elevator_rad));
+    }
+    // Now for longer: 10 periods held, the 11th hands back.
+    ControlInputs<double> bad = in;
+    bad.roll_rate_rad_s = NAN;
+    for (int k = 0; k < 10; ++k) ASSERT_EQ(c.update(bad).mode, beeline::ControlMode::surface_hold) << k;
+    o = c.update(bad);
+    EXPECT_EQ(o.mode, beeline::ControlMode::handed_back);
+    EXPECT_EQ(o.aileron_rad, 0.0);
+    EXPECT_EQ(o.elevator_rad, 0.0);
+    EXPECT_FALSE(c.engaged());
+    EXPECT_TRUE(c.handed_back());
+    // It stays handed back, good samples or not, until engaged again.
+    EXPECT_EQ(c.update(in).mode, beeline::ControlMode::handed_back);
+    // Autonomy never starts on a bad IMU.
+    EXPECT_EQ(c.engage(bad, 0.0, 0.0), Status::non_finite);
+    bad.roll_rate_rad_s = 40.0;
+    EXPECT_EQ(c.engage(bad, 0.0, 0.0), Status::bad_parameter);
+    bad.roll_rate_rad_s = 0.0;
+    bad.imu_valid = false;
+    EXPECT_EQ(c.engage(bad, 0.0, 0.0), Status::bad_parameter);
+    EXPECT_FALSE(c.engaged());
+    ASSERT_EQ(c.engage(in, 0.0, 0.0), Status::ok);
+    EXPECT_FALSE(c.handed_back());
+    EXPECT_EQ(c.update(in).mode, beeline::ControlMode::tracking);
+    c.disengage();
+    EXPECT_EQ(c.update(in).mode, beeline::ControlMode::disengaged);
+  }
+}
+
+// Vision invalid, non-finite or stale: the rate loops hold zero rates on the
+// IMU for rate_hold_s, then the controller hands back; 0 hands back at once,
+// infinity never.
+TEST(FlightControl, VisionFaultHoldsRatesThenHandsBack) {
+  FlightControlConfig<double> cfg;
+  cfg.rate_hold_s = 0.25;
+  FlightController<double> c;
+  ASSERT_EQ(c.configure(cfg), Status::ok);
+  ControlInputs<double> in = level(12.0);
+  ASSERT_EQ(c.engage(in, 0.05, -0.02), Status::ok);
+  c.update(in);
+  ControlInputs<double> lost = in;
+  lost.vision_valid = false;
+  lost.roll_rad = NAN;  // an invalid estimate carries NaN values: they must not reach the surfaces
+  lost.roll_rate_rad_s = 0.3;
+  beeline::ControlOutputs<double> o;
+  for (int k = 0; k < 25; ++k) {
+    o = c.update(lost);
+    ASSERT_EQ(o.mode, beeline::ControlMode::rate_hold) << k;
+    ASSERT_TRUE(std::isfinite(o.aileron_rad) && std::isfinite(o.elevator_rad)) << k;
+    EXPECT_EQ(o.roll_rate_command_rad_s, 0.0);
+  }
+  EXPECT_LT(o.aileron_rad, 0.05) << "damping the roll rate";
+  EXPECT_EQ(c.update(lost).mode, beeline::ControlMode::handed_back) << "0.25 s = 25 periods, the 26th hands back";
+  EXPECT_TRUE(c.handed_back());
+  // A shorter loss and vision back: tracking, the hold's clock restarted.
+  ASSERT_EQ(c.engage(in, 0.0, 0.0), Status::ok);
+  for (int k = 0; k < 20; ++k) ASSERT_EQ(c.update(lost).mode, beeline::ControlMode::rate_hold);
+  EXPECT_EQ(c.update(in).mode, beeline::ControlMode::tracking);
+  for (int k = 0; k < 25; ++k) ASSERT_EQ(c.update(lost).mode, beeline::ControlMode::rate_hold) << k;
+  // A stale but valid estimate counts as lost, and so does a non-finite height.
+  ASSERT_EQ(c.engage(in, 0.0, 0.0), Status::ok);
+  ControlInputs<double> stale = in;
+  stale.vision_age_s = 1.0;
+  EXPECT_EQ(c.update(stale).mode, beeline::ControlMode::rate_hold);
+  ControlInputs<double> nan_height = in;
+  nan_height.height_m = NAN;
+  EXPECT_EQ(c.update(nan_height).mode, beeline::ControlMode::rate_hold);
+  // An IMU fault during a vision loss: surfaces held, and the vision clock keeps running.
+  ASSERT_EQ(c.engage(in, 0.0, 0.0), Status::ok);
+  for (int k = 0; k < 20; ++k) c.update(lost);
+  ControlInputs<double> both = lost;
+  both.pitch_rate_rad_s = INFINITY;
+  EXPECT_EQ(c.update(both).mode, beeline::ControlMode::surface_hold);
+  for (int k = 0; k < 4; ++k) ASSERT_EQ(c.update(lost).mode, beeline::ControlMode::rate_hold) << k;
+  EXPECT_EQ(c.update(lost).mode, beeline::ControlMode::handed_back) << "26 periods without vision";
+
+  cfg.rate_hold_s = 0.0;
+  cfg.imu_hold_s = 0.0;
+  ASSERT_EQ(c.configure(cfg), Status::ok);
+  ASSERT_EQ(c.engage(in, 0.0, 0.0), Status::ok);
+  EXPECT_EQ(c.update(lost).mode, beeline::ControlMode::handed_back) << "0: at once";
+  ASSERT_EQ(c.engage(in, 0.0, 0.0), Status::ok);
+  EXPECT_EQ(c.update(both).mode, beeline::ControlMode::handed_back);
+  cfg.rate_hold_s = INFINITY;
+  ASSERT_EQ(c.configure(cfg), Status::ok);
+  ASSERT_EQ(c.engage(in, 0.0, 0.0), Status::ok);
+  for (int k = 0; k < 10000; ++k) ASSERT_EQ(c.update(lost).mode, beeline::ControlMode::rate_hold) << k;
+
+  for (double badv : {-0.1, static_cast<double>(NAN)}) {
+    FlightControlConfig<double> b;
+    b.rate_hold_s = badv;
+    EXPECT_EQ(c.configure(b), Status::bad_parameter);
+    b = FlightControlConfig<double>{};
+    b.imu_hold_s = badv;
+    EXPECT_EQ(c.configure(b), Status::bad_parameter);
+  }
+  FlightControlConfig<double> b;
+  b.imu_rate_limit_rad_s = 0.0;
+  EXPECT_EQ(c.configure(b), Status::bad_parameter);
+}
+
+// Whatever arrives, the surfaces are finite: random mixes of NaN, infinite,
+// huge and ordinary inputs, with both layouts.
+TEST(FlightControl, SurfacesStayFiniteUnderGarbageInputs) {
+  const double vals[] = {0.0, 0.3, -1.0, 12.0, 1e9, -1e9, NAN, INFINITY, -INFINITY};
+  std::uint32_t x = 12345;
+  auto pick = [&] {
+    x = x * 1664525u + 1013904223u;
+    return vals[(x >> 16) % (sizeof vals / sizeof vals[0])];
+  };
+  for (ControlLayout layout : {ControlLayout::cascade, ControlLayout::collapsed}) {
+    FlightControlConfig<double> cfg;
+    cfg.layout = layout;
+    cfg.rate_hold_s = INFINITY;
+    cfg.imu_hold_s = INFINITY;
+    FlightController<double> c;
+    ASSERT_EQ(c.configure(cfg), Status::ok);
+    ASSERT_EQ(c.engage(level(10.0), 0.0, 0.0), Status::ok);
+    for (int k = 0; k < 5000; ++k) {
+      ControlInputs<double> in;
+      in.vision_fresh = (x & 1) != 0;
+      in.vision_valid = (x & 2) != 0;
+      in.imu_valid = (x & 4) != 0 || (x & 8) != 0;
+      in.roll_rad = pick();
+      in.pitch_rad = pick();
+      in.height_m = pick();
+      in.roll_rate_rad_s = pick();
+      in.pitch_rate_rad_s = pick();
+      in.guidance.clearance_valid = (x & 16) != 0;
+      in.guidance.cylinder_radius_m = pick();
+      const beeline::ControlOutputs<double>& o = c.update(in);
+      ASSERT_TRUE(std::isfinite(o.aileron_rad) && std::isfinite(o.elevator_rad)) << k;
+      ASSERT_LE(std::fabs(o.aileron_rad), 0.35 + 1e-12);
+      ASSERT_LE(std::fabs(o.elevator_rad), 0.35 + 1e-12);
+    }
+  }
 }
 
 TEST(Guidance, RepulsionAndGorgeCentring) {

@@ -28,8 +28,10 @@ endif()
 
 # The integration test: rendered frame pairs replayed through the whole
 # application against a fake sysfs PWM tree; it asserts on the pulse widths.
-if(BEELINE_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING)
-  find_package(GTest REQUIRED)
+# A cross build runs it under the emulator, and the test starts the
+# application through the emulator too (BEELINE_FLIGHT_LAUNCHER).
+if(BEELINE_BUILD_TESTS AND (NOT CMAKE_CROSSCOMPILING OR CMAKE_CROSSCOMPILING_EMULATOR))
+  include(${PROJECT_SOURCE_DIR}/cmake/BeelineGoogleTest.cmake)
   include(GoogleTest)
   find_package(Threads REQUIRED)
   add_executable(beeline_flight_tests tests/flight_replay_test.cpp)
@@ -38,6 +40,11 @@ if(BEELINE_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING)
   target_compile_options(beeline_flight_tests PRIVATE ${BEELINE_WARNINGS})
   target_compile_definitions(beeline_flight_tests PRIVATE "BEELINE_FLIGHT_EXE=\"$<TARGET_FILE:beeline_flight>\""
                              "BEELINE_FLIGHT_HAS_CAMERAS=$<BOOL:$<TARGET_EXISTS:beeline_libcamera>>")
+  set(_launcher "")
+  if(CMAKE_CROSSCOMPILING)
+    string(JOIN " " _launcher ${CMAKE_CROSSCOMPILING_EMULATOR})
+  endif()
+  target_compile_definitions(beeline_flight_tests PRIVATE "BEELINE_FLIGHT_LAUNCHER=\"${_launcher}\"")
   add_dependencies(beeline_flight_tests beeline_flight)
   gtest_discover_tests(beeline_flight_tests TEST_PREFIX "flight." DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "LIBCAMERA_LOG_LEVELS=*:ERROR" TIMEOUT 300)

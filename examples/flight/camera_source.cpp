@@ -44,6 +44,9 @@ class CameraSource : public FrameSource {
       in.front = pair_.front;
       in.rear = pair_.rear;
       in.skew_us = static_cast<double>(pair_.skew_ns) / 1000.0;
+      in.has_timestamps = true;
+      in.front_timestamp_ns = pair_.front_timestamp_ns;
+      in.rear_timestamp_ns = pair_.rear_timestamp_ns;
       return SourceResult::frame;
     }
     if (s == beeline::ports::CaptureStatus::timeout &&

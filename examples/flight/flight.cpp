@@ -2,7 +2,11 @@
 // pairs (two cameras, or --replay DIR) -> the embedded pipeline (remap,
 // Scharr, SAD, RANSAC plane fit, clearance, gorge balance) -> the flight
 // controller (include/beeline/control/flight_control.hpp) -> two servos on
-// sysfs PWM (ports/pwm). See README.md beside this file.
+// sysfs PWM (ports/pwm). Every frame pair and IMU sample goes through the
+// health checks (include/beeline/health/); a fault is logged with its reason
+// and ends the engagement at once: the servos hold their last pulse, and the
+// watchdog takes them to neutral and off if the fault lasts. See README.md
+// beside this file.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -24,10 +28,15 @@
 #include "beeline/geometry/ranging.hpp"
 #include "beeline/geometry/ransac.hpp"
 #include "beeline/geometry/rays_generate.hpp"
+#include "beeline/health/estimate.hpp"
+#include "beeline/health/fault.hpp"
+#include "beeline/health/frame_check.hpp"
+#include "beeline/health/imu_check.hpp"
 #include "beeline/pipeline.hpp"
 #include "beeline/ports/sysfs_pwm.hpp"
 #include "beeline/remap/generate.hpp"
 #include "beeline/sim/render.hpp"
+#include "flight_log.hpp"
 #include "frame_source.hpp"
 #if BEELINE_FLIGHT_HAVE_RIG_IO
 #include "beeline/io/calibration.hpp"
@@ -70,6 +79,8 @@ struct Options {
   double height_setpoint_m = 10.0;
   double r_max = 1.5;  // the default rig's remap (as beeline demo)
   std::string layout = "cascade";
+  bool log_sync = true;  // fdatasync every log line
+  beeline::FrameCheckParams checks{};
 };
 
 // The pilot's switch and sticks outside replay: a file whose first word is
@@ -116,7 +127,9 @@ const char* state_name(beeline::ports::ServoOutput::State s) {
 
 struct Estimate {
   bool valid = false;
-  const char* status = "no_frame";
+  const char* status = "no_frame";  // the fit's Status, "skipped" when a check stopped the frame before it
+  beeline::Fault fault = beeline::Fault::no_frame;  // none exactly when valid
+  beeline::FaultCamera camera = beeline::FaultCamera::none;
   double roll = NAN, pitch = NAN, height = NAN, clearance = NAN, offset = NAN;
   bool clearance_valid = false, balance_valid = false;
   double pipeline_ms = 0;
@@ -129,6 +142,9 @@ int run(const Options& o) {
   if (!(o.watchdog_s > 0.0 && o.watchdog_s <= 10.0)) return fail("--watchdog-s must be above 0 and at most 10");
   if (!(o.max_deflection_deg > 0.0 && o.max_deflection_deg <= 60.0)) return fail("--max-deflection-deg must be 0 to 60");
   if (!(o.cam.fps >= 1.0 && o.cam.fps <= 240.0)) return fail("--fps must be 1 to 240");
+  beeline::FrameCheck checks;
+  if (checks.configure(o.checks) != Status::ok)
+    return fail("frame checks: a threshold is out of range (--max-gain-ratio 1 to 100, --min-valid-share 0 to 1)");
 
   // ---- frames
   std::unique_ptr<FrameSource> source;
@@ -203,6 +219,10 @@ int run(const Options& o) {
   cc.control_period_s = 1.0 / o.cam.fps;  // no IMU port yet: everything at the camera rate
   cc.vision_period_s = cc.control_period_s;
   cc.vision_timeout_s = o.watchdog_s;
+  // The application's hold is the servos': a fault ends the engagement at
+  // once, the servos keep their last pulse, and their watchdog ends the hold.
+  cc.rate_hold_s = 0.0;
+  cc.imu_hold_s = 0.0;
   cc.guidance.height_setpoint_m = o.height_setpoint_m;
   if (o.layout == "collapsed") cc.layout = beeline::ControlLayout::collapsed;
   else if (o.layout != "cascade") return fail("--layout must be cascade or collapsed");
@@ -212,12 +232,13 @@ int run(const Options& o) {
   constexpr double max_rate = 2.0;  // rad/s, the finite-difference rates' clamp
 
   // ---- the log (before the servos: an unwritable log must not leave them armed)
-  std::FILE* log = std::fopen(o.log.c_str(), "w");
-  if (!log) return fail(o.log + ": cannot write the log");
-  std::fputs("frame,t_s,mode,frame_ok,fit_status,roll_deg,pitch_deg,height_m,clearance_m,offset_m,skew_us,"
-             "aileron_cmd,elevator_cmd,aileron_us,elevator_us,aileron_state,elevator_state,pipeline_ms\n",
-             log);
-  std::fflush(log);
+  FlightLog log;
+  if (std::string e = log.open(o.log, o.log_sync); !e.empty()) return fail(e);
+  if (std::string e = log.write_line("step,frame,t_s,mode,frame_ok,fit_status,fault,fault_camera,imu,control,roll_deg,"
+                                     "pitch_deg,height_m,clearance_m,offset_m,skew_us,aileron_cmd,elevator_cmd,"
+                                     "aileron_us,elevator_us,aileron_state,elevator_state,pipeline_ms\n");
+      !e.empty())
+    return fail(e);
 
   // ---- the cameras (after everything that can fail cheaply)
   if (!replay) {
@@ -225,10 +246,7 @@ int run(const Options& o) {
     co.stale_s = o.watchdog_s;
     std::string e;
     source = open_cameras(co, e);
-    if (!source) {
-      std::fclose(log);
-      return fail(e);
-    }
+    if (!source) return fail(e);
   }
 
   // ---- the servos
@@ -240,10 +258,7 @@ int run(const Options& o) {
   // --pwm-trace: every sysfs write with the frame time it was made at.
   double trace_t = 0.0;
   std::FILE* trace = o.pwm_trace.empty() ? nullptr : std::fopen(o.pwm_trace.c_str(), "w");
-  if (!o.pwm_trace.empty() && !trace) {
-    std::fclose(log);
-    return fail(o.pwm_trace + ": cannot write the PWM trace");
-  }
+  if (!o.pwm_trace.empty() && !trace) return fail(o.pwm_trace + ": cannot write the PWM trace");
   beeline::ports::PwmWriteObserver observer;
   if (trace)
     observer = [&trace_t, trace](const std::string& path, const std::string& value) {
@@ -264,7 +279,6 @@ int run(const Options& o) {
     sc[i].watchdog_us = static_cast<std::int64_t>(std::llround(o.watchdog_s * 1e6));
     if (beeline::ports::PwmStatus s = servo[i].open(sc[i], o.pwm_root, observer); s != beeline::ports::PwmStatus::ok) {
       for (int j = 0; j < i; ++j) servo[j].stop();
-      std::fclose(log);
       if (trace) std::fclose(trace);
       return fail("PWM: " + servo[i].last_error());
     }
@@ -277,10 +291,11 @@ int run(const Options& o) {
   bool engaged = false;
   double cmd[2] = {0.0, 0.0};  // the last normalised commands written
   double prev_t = NAN, prev_roll = NAN, prev_pitch = NAN;
-  long frames = 0, fitted = 0, failsafes = 0;
+  long frames = 0, fitted = 0, failsafes = 0, faults = 0, step = 0;
   int rc = 0;
+  beeline::ControlMode control_mode = beeline::ControlMode::disengaged;
   FrameInput in;
-  for (;;) {
+  for (;; ++step) {
     if (g_stop) break;
     const SourceResult r = source->next(in);
     if (r == SourceResult::end) break;
@@ -300,28 +315,23 @@ int run(const Options& o) {
       pilot.aileron = in.manual_aileron;
       pilot.elevator = in.manual_elevator;
     }
-    // The estimate.
+    // The estimate: the frame checks around the pipeline, then the fit.
     Estimate est;
     if (in.have_frame) {
       ++frames;
       const auto t0 = std::chrono::steady_clock::now();
-      const Status ps = pipeline->process(in.front, in.rear);
-      if (ps != Status::ok) {
-        est.status = to_string(ps);
-      } else {
+      const beeline::FramePair pair{in.front, in.rear, in.has_timestamps, in.front_timestamp_ns, in.rear_timestamp_ns};
+      beeline::FrameHealth health;
+      const Status ps = pipeline->process(pair, checks, health);
+      est.status = "skipped";
+      beeline::RansacResult<double> rr;
+      Status fs = Status::ok;
+      if (ps == Status::ok && health.ok()) {
         const beeline::ImageView<const beeline::disparity_q4> disp = pipeline->disparity();
         beeline::RansacParams rps;
         rps.seed = static_cast<std::uint64_t>(in.index) * 7919ull + 1;
-        beeline::RansacResult<double> rr;
-        const Status fs = beeline::fit_plane_ransac(disp, *rays, rng.k_m_px, rps, rr);
+        fs = beeline::fit_plane_ransac(disp, *rays, rng.k_m_px, rps, rr);
         est.status = fs == Status::ok ? "ok" : to_string(fs);
-        if (fs == Status::ok && std::isfinite(rr.plane.height_m) && rr.plane.height_m > 0) {
-          est.valid = true;
-          est.roll = rr.plane.roll_rad;
-          est.pitch = rr.plane.pitch_rad;
-          est.height = rr.plane.height_m;
-          ++fitted;
-        }
         beeline::Clearance<double> cyl;
         if (beeline::cylinder_clearance(disp, rng, cyl) == Status::ok) {
           est.clearance_valid = cyl.valid;
@@ -332,10 +342,22 @@ int run(const Options& o) {
           est.balance_valid = true;
           est.offset = bal.offset_m;
         }
+      } else if (ps != Status::ok) {
+        est.status = to_string(ps);
       }
+      const beeline::StateEstimate<double> se = beeline::make_estimate(health, fs, rr, in.front_timestamp_ns);
+      est.valid = se.valid;
+      est.fault = se.fault;
+      est.camera = se.camera;
+      est.roll = se.roll_rad;  // NaN unless valid: never the previous frame's
+      est.pitch = se.pitch_rad;
+      est.height = se.height_m;
+      if (est.valid) ++fitted;
       est.pipeline_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     }
-    // The rates: the replay's IMU columns, else the vision estimate's finite difference (no IMU port yet).
+    if (!est.valid) ++faults;
+    // The rates: the replay's IMU columns (checked), else the vision
+    // estimate's finite difference (no IMU port yet), usable only with a valid estimate.
     beeline::ControlInputs<double> ci;
     ci.vision_fresh = est.valid;
     ci.vision_valid = est.valid;
@@ -346,14 +368,24 @@ int run(const Options& o) {
     ci.guidance.cylinder_radius_m = est.clearance;
     ci.guidance.balance_valid = est.balance_valid;
     ci.guidance.gorge_offset_m = est.offset;
+    const char* imu_name = "vision";  // the log's imu column
     if (in.has_rates) {
+      beeline::ImuMeasurement<double> m;
+      m.gyro_rad_s[0] = in.p_rad_s;
+      m.gyro_rad_s[1] = in.q_rad_s;
+      const beeline::Fault imu_fault = beeline::check_imu(m);
+      imu_name = to_string(imu_fault);
+      ci.imu_valid = imu_fault == beeline::Fault::none;
       ci.roll_rate_rad_s = in.p_rad_s;
       ci.pitch_rate_rad_s = in.q_rad_s;
-    } else if (est.valid && std::isfinite(prev_roll) && in.t_s > prev_t) {
-      // Clamped to what the airframe can do: a jump between two estimates
-      // (a mismatch, a gap) must not read as a violent rate.
-      ci.roll_rate_rad_s = std::clamp((est.roll - prev_roll) / (in.t_s - prev_t), -max_rate, max_rate);
-      ci.pitch_rate_rad_s = std::clamp((est.pitch - prev_pitch) / (in.t_s - prev_t), -max_rate, max_rate);
+    } else {
+      ci.imu_valid = est.valid;
+      if (est.valid && std::isfinite(prev_roll) && in.t_s > prev_t) {
+        // Clamped to what the airframe can do: a jump between two estimates
+        // (a mismatch, a gap) must not read as a violent rate.
+        ci.roll_rate_rad_s = std::clamp((est.roll - prev_roll) / (in.t_s - prev_t), -max_rate, max_rate);
+        ci.pitch_rate_rad_s = std::clamp((est.pitch - prev_pitch) / (in.t_s - prev_t), -max_rate, max_rate);
+      }
     }
     if (est.valid) {
       prev_t = in.t_s;
@@ -361,29 +393,40 @@ int run(const Options& o) {
       prev_pitch = est.pitch;
     }
     // Manual: the pilot's sticks go straight through. Auto: the controller,
-    // engaged bumplessly from the surfaces as they are (after a failsafe:
-    // neutral); without a valid estimate no command is written and the
-    // watchdog takes the servos to neutral and off once it is stale.
+    // engaged bumplessly from the surfaces as they are (the pulse held
+    // through a fault, or neutral after a failsafe). A fault in the estimate
+    // or the IMU hands the controller back at once: no command is written,
+    // the servos hold, and the watchdog takes them to neutral and off once
+    // the last command is older than --watchdog-s.
     bool write = false;
     double next_cmd[2] = {cmd[0], cmd[1]};
     if (pilot.mode == "manual") {
       if (engaged) controller.disengage();
       engaged = false;
+      control_mode = beeline::ControlMode::disengaged;
       next_cmd[0] = pilot.aileron;
       next_cmd[1] = pilot.elevator;
       write = true;
-    } else if (est.valid) {
+    } else {
       const bool failsafed = servo[0].state() == beeline::ports::ServoOutput::State::failsafe ||
                              servo[1].state() == beeline::ports::ServoOutput::State::failsafe;
-      if (!engaged || failsafed) {
+      if ((!engaged || failsafed) && est.valid && ci.imu_valid) {
         const double a0 = failsafed ? 0.0 : cmd[0] * max_defl, e0 = failsafed ? 0.0 : cmd[1] * max_defl;
-        if (controller.engage(ci, a0, e0) != Status::ok) return fail("controller: engage failed");
-        engaged = true;
+        engaged = controller.engage(ci, a0, e0) == Status::ok;
       }
-      const beeline::ControlOutputs<double>& out = controller.update(ci);
-      next_cmd[0] = std::clamp(out.aileron_rad / max_defl, -1.0, 1.0);
-      next_cmd[1] = std::clamp(out.elevator_rad / max_defl, -1.0, 1.0);
-      write = true;
+      if (engaged) {
+        const beeline::ControlOutputs<double>& out = controller.update(ci);
+        control_mode = out.mode;
+        if (out.mode == beeline::ControlMode::tracking) {
+          next_cmd[0] = std::clamp(out.aileron_rad / max_defl, -1.0, 1.0);
+          next_cmd[1] = std::clamp(out.elevator_rad / max_defl, -1.0, 1.0);
+          write = true;
+        } else {
+          engaged = false;  // handed back
+        }
+      } else if (control_mode != beeline::ControlMode::handed_back) {
+        control_mode = beeline::ControlMode::disengaged;
+      }
     }
     for (int i = 0; i < 2; ++i) {
       if (write) {
@@ -399,14 +442,19 @@ int run(const Options& o) {
     }
     source->release();
     const std::string row =
-        std::to_string(in.index) + "," + num(in.t_s, "%.4f") + "," + pilot.mode + "," + (in.have_frame ? "1" : "0") +
-        "," + est.status + "," + num(est.roll / deg) + "," + num(est.pitch / deg) + "," + num(est.height) + "," +
-        num(est.clearance) + "," + num(est.offset) + "," + num(in.skew_us, "%.1f") + "," + num(cmd[0], "%.4f") + "," +
-        num(cmd[1], "%.4f") + "," + num(static_cast<double>(servo[0].duty_ns()) / 1000.0, "%.1f") + "," +
+        std::to_string(step) + "," + std::to_string(in.index) + "," + num(in.t_s, "%.4f") + "," + pilot.mode + "," +
+        (in.have_frame ? "1" : "0") + "," + est.status + "," + to_string(est.fault) + "," + to_string(est.camera) +
+        "," + imu_name + "," + to_string(control_mode) + "," + num(est.roll / deg) + "," + num(est.pitch / deg) +
+        "," + num(est.height) + "," + num(est.clearance) + "," + num(est.offset) + "," + num(in.skew_us, "%.1f") +
+        "," + num(cmd[0], "%.4f") + "," + num(cmd[1], "%.4f") + "," +
+        num(static_cast<double>(servo[0].duty_ns()) / 1000.0, "%.1f") + "," +
         num(static_cast<double>(servo[1].duty_ns()) / 1000.0, "%.1f") + "," + state_name(servo[0].state()) + "," +
         state_name(servo[1].state()) + "," + num(est.pipeline_ms, "%.2f") + "\n";
-    std::fputs(row.c_str(), log);
-    std::fflush(log);  // a crash loses at most the frame in progress
+    // One write per line, synced (--log-sync): a crash loses at most the step in progress.
+    if (std::string e = log.write_line(row); !e.empty()) {
+      std::fprintf(stderr, "beeline-flight: log: %s\n", e.c_str());
+      rc = exit_error;
+    }
     if (rc == exit_error) break;
   }
   for (auto& s : servo)
@@ -414,10 +462,11 @@ int run(const Options& o) {
       std::fprintf(stderr, "beeline-flight: PWM at stop: %s\n", s.last_error().c_str());
       if (rc == 0) rc = exit_error;
     }
-  std::fclose(log);
+  log.close();
   if (trace) std::fclose(trace);
-  std::fprintf(stderr, "beeline-flight: %ld frames, %ld fitted, %ld watchdog failsafe(s)%s%s; log %s\n", frames, fitted,
-               failsafes, source->summary().empty() ? "" : "; ", source->summary().c_str(), o.log.c_str());
+  std::fprintf(stderr, "beeline-flight: %ld steps, %ld frames, %ld fitted, %ld without an estimate, %ld watchdog failsafe(s)%s%s; log %s\n",
+               step, frames, fitted, faults, failsafes, source->summary().empty() ? "" : "; ", source->summary().c_str(),
+               o.log.c_str());
   return rc;
 }
 
@@ -449,7 +498,14 @@ int main(int argc, char** argv) {
   app.add_option("--mode", o.mode, "Initial mode: manual or auto (replay.csv's mode column and --mode-file override it)")->capture_default_str();
   app.add_option("--mode-file", o.mode_file, "File read every frame: 'manual|auto [aileron elevator]'");
   app.add_option("--pwm-trace", o.pwm_trace, "Write every sysfs PWM write to FILE ('t_s path value' lines)");
-  app.add_option("--log", o.log, "CSV log, one row per frame, flushed per frame")->capture_default_str();
+  app.add_option("--log", o.log, "CSV log, one row per time step, written per step")->capture_default_str();
+  app.add_option("--log-sync", o.log_sync, "fdatasync the log after every row (a power loss loses at most one)")
+      ->capture_default_str();
+  double max_gain_ratio = 1.25, min_valid_share = 0.02;
+  app.add_option("--max-gain-ratio", max_gain_ratio, "Frame check: the brighter camera's mean level over the darker's")
+      ->capture_default_str();
+  app.add_option("--min-valid-share", min_valid_share, "Frame check: valid disparities over the matchable pixels, at least")
+      ->capture_default_str();
   app.add_option("--front", o.cam.front, "Front camera: libcamera id or index")->capture_default_str();
   app.add_option("--rear", o.cam.rear, "Rear camera: libcamera id or index")->capture_default_str();
   app.add_option("--width", o.cam.width, "Camera frame width")->capture_default_str();
@@ -464,5 +520,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "beeline-flight: error: %s\n", e.what());
     return beeline_flight::exit_error;
   }
+  if (!(max_gain_ratio >= 1.0 && max_gain_ratio <= 100.0) || !(min_valid_share >= 0.0 && min_valid_share <= 1.0)) {
+    std::fprintf(stderr, "beeline-flight: error: --max-gain-ratio must be 1 to 100 and --min-valid-share 0 to 1\n");
+    return beeline_flight::exit_error;
+  }
+  o.checks.max_gain_percent = static_cast<int>(std::lround(max_gain_ratio * 100.0));
+  o.checks.min_valid_permille = static_cast<int>(std::lround(min_valid_share * 1000.0));
   return beeline_flight::run(o);
 }

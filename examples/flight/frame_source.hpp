@@ -2,6 +2,7 @@
 // or a replay folder. See README.md beside this file for the replay format.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -22,7 +23,10 @@ struct FrameInput {
   long index = 0;
   double t_s = 0.0;  // replay: the file's time; live: seconds since start
   bool have_frame = false;  // false: nothing arrived for this time step (camera loss / stale)
+  // A camera whose frame did not come has a null view (replay: its file is missing).
   beeline::ImageView<const std::uint8_t> front, rear;
+  bool has_timestamps = false;  // the cameras' exposure timestamps below are known
+  std::int64_t front_timestamp_ns = 0, rear_timestamp_ns = 0;
   double skew_us = 0.0;
   // Replay only: the pilot's inputs for this frame, when the file gives them.
   std::string mode;  // "", "manual" or "auto"
@@ -51,10 +55,14 @@ class FrameSource {
 // A replay folder:
 //   DIR/front_NNNN.pgm|png, DIR/rear_NNNN.pgm|png   frame pairs, N from 0 (4 digits or more)
 //   DIR/replay.csv (optional): header, then one row per time step:
-//     frame,t_s[,mode][,aileron,elevator][,p_rad_s,q_rad_s]
-//   a row whose frame files are missing is a time step without a pair
-//   (camera loss); without replay.csv the frames run from 0 to the first
-//   missing pair at --fps.
+//     frame,t_s[,mode][,aileron,elevator][,p_rad_s,q_rad_s][,front_t_s,rear_t_s]
+//   a row whose frame files are both missing is a time step without a pair
+//   (camera loss); one file missing is a pair with that camera's frame
+//   missing. p_rad_s, q_rad_s may be nan or inf (a recorded bad IMU sample).
+//   front_t_s, rear_t_s are the cameras' exposure timestamps (default t_s),
+//   which may repeat or go backwards as a faulty camera's do; t_s, the
+//   application's clock, must increase. Without replay.csv the frames run
+//   from 0 to the first missing pair at --fps.
 class ReplaySource : public FrameSource {
  public:
   // "" on success, else the error.
@@ -71,14 +79,17 @@ class ReplaySource : public FrameSource {
       std::map<std::string, std::size_t> col;
       for (std::size_t i = 0; i < head.size(); ++i) col[head[i]] = i;
       if (!col.count("frame")) return csv + ": the header has no 'frame' column";
-      const char* known[] = {"frame", "t_s", "mode", "aileron", "elevator", "p_rad_s", "q_rad_s"};
+      const char* known[] = {"frame", "t_s", "mode", "aileron", "elevator", "p_rad_s", "q_rad_s", "front_t_s", "rear_t_s"};
       for (const std::string& h : head) {
         bool ok = false;
         for (const char* k : known) ok = ok || h == k;
-        if (!ok) return csv + ": unknown column '" + h + "' (known: frame, t_s, mode, aileron, elevator, p_rad_s, q_rad_s)";
+        if (!ok)
+          return csv + ": unknown column '" + h +
+                 "' (known: frame, t_s, mode, aileron, elevator, p_rad_s, q_rad_s, front_t_s, rear_t_s)";
       }
       if (col.count("aileron") != col.count("elevator")) return csv + ": give both aileron and elevator, or neither";
       if (col.count("p_rad_s") != col.count("q_rad_s")) return csv + ": give both p_rad_s and q_rad_s, or neither";
+      if (col.count("front_t_s") != col.count("rear_t_s")) return csv + ": give both front_t_s and rear_t_s, or neither";
       long lineno = 1;
       double last_t = -1e300;
       while (std::getline(f, line)) {
@@ -105,9 +116,13 @@ class ReplaySource : public FrameSource {
         }
         if (col.count("p_rad_s")) {
           r.has_rates = true;
-          if (!to_double(v[col["p_rad_s"]], r.p) || !to_double(v[col["q_rad_s"]], r.q))
-            return where + "p_rad_s and q_rad_s must be numbers";
+          if (!to_double(v[col["p_rad_s"]], r.p, true) || !to_double(v[col["q_rad_s"]], r.q, true))
+            return where + "p_rad_s and q_rad_s must be numbers (nan and inf allowed)";
         }
+        r.front_t = r.rear_t = r.t_s;
+        if (col.count("front_t_s") &&
+            (!to_double(v[col["front_t_s"]], r.front_t) || !to_double(v[col["rear_t_s"]], r.rear_t)))
+          return where + "front_t_s and rear_t_s must be numbers";
         rows_.push_back(r);
       }
       if (rows_.empty()) return csv + ": no rows";
@@ -117,6 +132,7 @@ class ReplaySource : public FrameSource {
         Row r;
         r.frame = i;
         r.t_s = static_cast<double>(i) / fps;
+        r.front_t = r.rear_t = r.t_s;
         rows_.push_back(r);
       }
       if (rows_.empty()) return dir + ": no frame pairs (front_0000.pgm|png and rear_0000.pgm|png) and no replay.csv";
@@ -138,20 +154,23 @@ class ReplaySource : public FrameSource {
     in.p_rad_s = r.p;
     in.q_rad_s = r.q;
     const std::string fp = path("front", r.frame), rp = path("rear", r.frame);
-    if (fp.empty() || rp.empty()) return SourceResult::no_frame;
-    front_ = beeline::io::load_grey(fp);
-    rear_ = beeline::io::load_grey(rp);
-    if (!front_.ok() || !rear_.ok()) {
-      error_ = front_.ok() ? rear_.error : front_.error;
+    if (fp.empty() && rp.empty()) return SourceResult::no_frame;
+    front_ = fp.empty() ? beeline::io::GreyImage{} : beeline::io::load_grey(fp);
+    rear_ = rp.empty() ? beeline::io::GreyImage{} : beeline::io::load_grey(rp);
+    if ((!fp.empty() && !front_.ok()) || (!rp.empty() && !rear_.ok())) {
+      error_ = !fp.empty() && !front_.ok() ? front_.error : rear_.error;
       return SourceResult::lost;
     }
-    if (front_.width != rear_.width || front_.height != rear_.height) {
+    if (!fp.empty() && !rp.empty() && (front_.width != rear_.width || front_.height != rear_.height)) {
       error_ = fp + " and " + rp + ": sizes differ";
       return SourceResult::lost;
     }
     in.have_frame = true;
-    in.front = front_.view();
-    in.rear = rear_.view();
+    if (!fp.empty()) in.front = front_.view();
+    if (!rp.empty()) in.rear = rear_.view();
+    in.has_timestamps = true;
+    in.front_timestamp_ns = std::llround(r.front_t * 1e9);
+    in.rear_timestamp_ns = std::llround(r.rear_t * 1e9);
     return SourceResult::frame;
   }
 
@@ -177,6 +196,7 @@ class ReplaySource : public FrameSource {
   struct Row {
     long frame = 0;
     double t_s = 0;
+    double front_t = 0, rear_t = 0;  // the cameras' exposure timestamps
     std::string mode;
     bool has_manual = false, has_rates = false;
     double ail = 0, elev = 0, p = 0, q = 0;
@@ -193,11 +213,12 @@ class ReplaySource : public FrameSource {
     if (!line.empty() && line.back() == ',') v.push_back("");
     return v;
   }
-  static bool to_double(const std::string& s, double& v) {
+  // A number; nan and inf only when allow_non_finite.
+  static bool to_double(const std::string& s, double& v, bool allow_non_finite = false) {
     if (s.empty()) return false;
     char* end = nullptr;
     v = std::strtod(s.c_str(), &end);
-    return end && *end == '\0' && v == v;
+    return end && *end == '\0' && (allow_non_finite || std::isfinite(v));
   }
   static bool to_long(const std::string& s, long& v) {
     if (s.empty()) return false;

@@ -37,6 +37,10 @@
 #include "beeline/geometry/ranging.hpp"
 #include "beeline/geometry/ransac.hpp"
 #include "beeline/geometry/rays.hpp"
+#include "beeline/health/estimate.hpp"
+#include "beeline/health/fault.hpp"
+#include "beeline/health/frame_check.hpp"
+#include "beeline/health/imu_check.hpp"
 #include "beeline/pipeline.hpp"
 
 #include "beeline/control/flight_control.hpp"

@@ -1,7 +1,9 @@
 // One frame, end to end, with static buffers: raw front and rear frames ->
 // remap -> Scharr -> bidirectional SAD. The pipeline owns every buffer (put
 // the object in static memory) and calls the stages in order; each stage is
-// the same function a caller could use alone.
+// the same function a caller could use alone. process(FramePair, FrameCheck&,
+// FrameHealth&) runs the same stages with the frame checks of
+// health/frame_check.hpp around them.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +12,7 @@
 #include "beeline/core/image.hpp"
 #include "beeline/core/status.hpp"
 #include "beeline/filter/scharr.hpp"
+#include "beeline/health/frame_check.hpp"
 #include "beeline/remap/remap.hpp"
 #include "beeline/remap/table.hpp"
 #include "beeline/stereo/sad.hpp"
@@ -66,11 +69,52 @@ class Pipeline {
     return s;
   }
 
+  // One frame with its checks (health/frame_check.hpp), in this order:
+  // arrival and timestamps (on a fault nothing is processed), the remap and
+  // the remapped pair's levels, texture, repeats and gain (on a fault Scharr
+  // and SAD are skipped), the matcher and the share of valid disparities.
+  // health.ok(): the disparity map is a measurement of this frame. Whenever
+  // the matcher did not run, the disparity map is set to disparity_border,
+  // so it never holds an earlier frame's values. Returns ok when the stages
+  // ran as asked (a bad frame is a Fault, not an error); a stage's error
+  // Status is returned and is also health's Fault::pipeline_error.
+  Status process(const FramePair& pair, FrameCheck& check, FrameHealth& health) noexcept {
+    if (!configured_) {
+      health = FrameHealth{};
+      return fail(health, Status::not_configured);
+    }
+    if (check.check_arrival(pair, health) != Fault::none) return skipped();
+    Status s = remap(front_table_, pair.front, front_.view());
+    if (s == Status::ok) s = remap(rear_table_, pair.rear, rear_.view());
+    if (s != Status::ok) return fail(health, s);
+    if (check.check_images(front_.view(), rear_.view(), health) != Fault::none) return skipped();
+    s = scharr_u8(front_.view(), front_g_.view(), Axis::y, prefilter_shift_);
+    if (s == Status::ok) s = scharr_u8(rear_.view(), rear_g_.view(), Axis::y, prefilter_shift_);
+    if (s == Status::ok) s = matcher_.match(front_g_.view(), rear_g_.view(), disparity_.view());
+    if (s != Status::ok) return fail(health, s);
+    check.check_disparity(disparity_.view(), health);
+    return Status::ok;
+  }
+
   ImageView<const std::uint8_t> remapped_front() const noexcept { return front_.view(); }
   ImageView<const std::uint8_t> remapped_rear() const noexcept { return rear_.view(); }
   ImageView<const disparity_q4> disparity() const noexcept { return disparity_.view(); }
 
  private:
+  Status skipped() noexcept {
+    const ImageView<disparity_q4> d = disparity_.view();
+    for (int k = 0; k < d.height; ++k)
+      for (int c = 0; c < d.width; ++c) d(c, k) = disparity_border;
+    return Status::ok;
+  }
+  Status fail(FrameHealth& health, Status s) noexcept {
+    skipped();
+    health.fault = Fault::pipeline_error;
+    health.camera = FaultCamera::none;
+    health.status = s;
+    return s;
+  }
+
   RemapTableView front_table_{};
   RemapTableView rear_table_{};
   int prefilter_shift_ = scharr_default_shift;

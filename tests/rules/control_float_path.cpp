@@ -2,11 +2,13 @@
 // compiled by the rules test rules.control_float_path with -Wdouble-promotion
 // -Wfloat-conversion -fsingle-precision-constant -Werror (and the project's
 // warnings), so that no double arithmetic hides in what firmware runs. The
-// fixed-point PID is compiled alongside (its configure() is float start-up code).
+// fixed-point PID is compiled alongside (its configure() is float start-up code),
+// and so is the IMU sample check the rate loops' input goes through.
 #include "beeline/control/flight_control.hpp"
 #include "beeline/control/guidance.hpp"
 #include "beeline/control/pid.hpp"
 #include "beeline/control/pid_q16.hpp"
+#include "beeline/health/imu_check.hpp"
 
 namespace {
 beeline::FlightController<float> cascade, collapsed;
@@ -35,6 +37,15 @@ int main() {
     sum += cascade.update(in).elevator_rad;
     sum += collapsed.update(in).aileron_rad;
   }
+  // The faults: an IMU sample refused, held, handed back.
+  beeline::ImuMeasurement<float> imu;
+  imu.gyro_rad_s[0] = 0.5f;
+  in.imu_valid = beeline::check_imu(imu) == beeline::Fault::none;
+  in.roll_rate_rad_s = imu.gyro_rad_s[0];
+  in.vision_valid = false;
+  for (int k = 0; k < 3; ++k) sum += cascade.update(in).aileron_rad;
+  in.pitch_rate_rad_s = 1e6f;
+  for (int k = 0; k < 30; ++k) sum += collapsed.update(in).elevator_rad + cascade.update(in).hold_s;
   beeline::Pid<float> pid;
   bad += pid.configure(beeline::PidGains<float>{}, 0.01f) != Status::ok;
   pid.engage(1.0f, 0.5f, 0.2f, 0.1f);

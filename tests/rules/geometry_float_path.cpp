@@ -3,12 +3,14 @@
 // -Wdouble-promotion -Wfloat-conversion -Werror (and the project's
 // warnings), so that no double arithmetic hides in what firmware runs.
 // (Ray-table generation, rays_generate.hpp, is start-up/offline code in double.)
+// The estimate built from the fit (health/estimate.hpp) is held to the same.
 #include "beeline/geometry/clearance.hpp"
 #include "beeline/geometry/plane_fit.hpp"
 #include "beeline/geometry/plane_fit_3d.hpp"
 #include "beeline/geometry/ranging.hpp"
 #include "beeline/geometry/ransac.hpp"
 #include "beeline/geometry/rays.hpp"
+#include "beeline/health/estimate.hpp"
 
 namespace {
 beeline::RayTable<200, 288> rays;
@@ -45,5 +47,8 @@ int main() {
   bad += beeline::add_plane_point(sums, rays, 1, 2, disp[2][1]) ? 0 : 1;
   bad += beeline::solve_plane(sums, rng.k_m_px, e) != Status::ok;
   bad += static_cast<int>(rng.radial_m(16) > 1.0f) + static_cast<int>(rng.radial_mm(16));
+  const beeline::FrameHealth health;
+  bad += beeline::make_estimate(health, Status::ok, r, 0).valid ? 0 : 1;
+  bad += beeline::make_estimate(health, Status::ok, e, 0).valid ? 0 : 1;
   return bad;
 }

@@ -13,6 +13,9 @@
 #include "beeline/geometry/plane_fit.hpp"
 #include "beeline/geometry/plane_fit_3d.hpp"
 #include "beeline/geometry/ransac.hpp"
+#include "beeline/health/estimate.hpp"
+#include "beeline/health/frame_check.hpp"
+#include "beeline/health/imu_check.hpp"
 #include "beeline/geometry/rays_generate.hpp"
 
 extern "C" void* __libc_malloc(std::size_t);
@@ -133,8 +136,22 @@ int main() {
   (void)beeline::fit_plane_ransac(dv, rays, static_cast<double>(rng.k_m_px), rp, rr);
   (void)beeline::fit_plane_3d(dv, rays, rng, fit);
   (void)beeline::cylinder_clearance(dv, rng, cyl);
+  // The health checks: arrival and timestamps, image statistics and repeats, the disparity share, the estimate, the IMU.
+  beeline::FrameCheck check;
+  beeline::FrameHealth health;
+  if (check.configure(beeline::FrameCheckParams{}) != beeline::Status::ok) return fail("frame check");
+  const beeline::FramePair pair{f, b, true, 1000, 1000};
+  (void)check.check_arrival(pair, health);
+  (void)check.check_images(f, b, health);
+  (void)check.check_images(f, b, health);  // frozen
+  (void)check.check_disparity(dv, health);
+  const beeline::StateEstimate<double> est = beeline::make_estimate(health, beeline::Status::ok, rr, 1000);
+  beeline::ImuMeasurement<float> imu;
+  imu.gyro_rad_s[0] = 1e9f;
+  const char* fault = beeline::to_string(beeline::check_imu(imu));
   armed = false;
+  if (est.fault != beeline::Fault::frozen) return fail("the frozen frame was not seen");
 
-  std::printf("kernels ran with %lu allocations (%s)\n", allocations, msg);
+  std::printf("kernels ran with %lu allocations (%s, %s)\n", allocations, msg, fault);
   return allocations == 0 ? 0 : 1;
 }

@@ -22,9 +22,26 @@
 // inner loop's integrator takes the surface position the pilot holds, each
 // outer loop's the rate or angle the aircraft has now) and the slew limits
 // carry any remaining difference, so the surfaces do not jump.
-// If the vision estimate goes stale (vision_timeout_s), the rate loops hold
-// zero rates on the IMU alone until it returns, and the outer loops are
-// re-engaged bumplessly then.
+//
+// Faults (ControlOutputs::mode says which case holds):
+//   tracking      vision and IMU good: every loop flies.
+//   rate_hold     the vision estimate is invalid, non-finite or stale
+//                 (older than vision_timeout_s): the rate loops hold zero
+//                 rates on the IMU alone; when it returns the outer loops are
+//                 re-engaged bumplessly. After rate_hold_s without vision the
+//                 controller hands back.
+//   surface_hold  the IMU sample is flagged invalid (imu_valid false, e.g.
+//                 by health/imu_check.hpp), non-finite, or a rate beyond
+//                 imu_rate_limit_rad_s: no loop can run, so the surfaces stay
+//                 where they are and no loop state changes. When the IMU
+//                 returns every loop is re-engaged from the held surfaces.
+//                 After imu_hold_s without the IMU the controller hands back.
+//   handed_back   autonomy has ended on a fault that lasted too long: the
+//                 outputs are zero and are not commands; the caller applies
+//                 its failsafe (ports/pwm: neutral, then off) until it
+//                 engages again. disengaged is the same without a fault.
+// Hold times count control periods (rounded to the nearest whole period): 0
+// hands back on the first faulty update; infinity holds for ever.
 #pragma once
 
 #include <cmath>
@@ -37,6 +54,19 @@ namespace beeline {
 
 enum class ControlLayout : unsigned char { cascade, collapsed };
 
+enum class ControlMode : unsigned char { disengaged, tracking, rate_hold, surface_hold, handed_back };
+
+constexpr const char* to_string(ControlMode m) noexcept {
+  switch (m) {
+    case ControlMode::disengaged: return "disengaged";
+    case ControlMode::tracking: return "tracking";
+    case ControlMode::rate_hold: return "rate_hold";
+    case ControlMode::surface_hold: return "surface_hold";
+    case ControlMode::handed_back: return "handed_back";
+  }
+  return "unknown";
+}
+
 // Every gain and limit, in one place. PidGains order: kp, ki_per_s, kd_s,
 // derivative_filter_s, output_min, output_max, slew_per_s, anti_windup,
 // back_calculation_per_s, integral_limit, transfer_fade_s. Each loop's name gives its input
@@ -47,6 +77,9 @@ struct FlightControlConfig {
   T control_period_s = T(0.01);    // IMU and rate loops: 100 Hz
   T vision_period_s = T(0.0666667f);  // camera: 15 Hz
   T vision_timeout_s = T(0.5);
+  T rate_hold_s = T(2);   // vision lost this long (rate_hold): hand back; >= 0, may be infinite
+  T imu_hold_s = T(0.1);  // IMU lost this long (surface_hold): hand back; >= 0, may be infinite
+  T imu_rate_limit_rad_s = T(34.906586f);  // |p| or |q| at or above this is an IMU fault (2000 deg/s)
   T pitch_trim_rad = T(0);  // added to the height loop's pitch command
   ControlLayout layout = ControlLayout::cascade;
   GuidanceConfig<T> guidance{};
@@ -81,6 +114,7 @@ struct ControlInputs {
   T height_m = T(0);
   GuidanceInputs<T> guidance{};
   // IMU gyros, body axes.
+  bool imu_valid = true;  // false: the caller's check (health/imu_check.hpp) refused the sample
   T roll_rate_rad_s = T(0);
   T pitch_rate_rad_s = T(0);
 };
@@ -96,6 +130,9 @@ struct ControlOutputs {
   T roll_rate_command_rad_s = T(0);
   T pitch_rate_command_rad_s = T(0);
   bool vision_ok = false;  // false: holding rates on the IMU alone
+  bool imu_ok = false;     // false: the IMU sample was refused (surface_hold)
+  ControlMode mode = ControlMode::disengaged;
+  T hold_s = T(0);         // how long the present hold has lasted (rate_hold, surface_hold)
 };
 
 template <typename T>
@@ -107,6 +144,9 @@ class FlightController {
     if (!std::isfinite(c.control_period_s) || !(c.control_period_s > T(0))) return Status::bad_time_step;
     if (!std::isfinite(c.vision_period_s) || !(c.vision_period_s >= c.control_period_s)) return Status::bad_time_step;
     if (!std::isfinite(c.vision_timeout_s) || !(c.vision_timeout_s > T(0)) || !std::isfinite(c.pitch_trim_rad))
+      return Status::bad_parameter;
+    if (!(c.rate_hold_s >= T(0)) || !(c.imu_hold_s >= T(0)) || !std::isfinite(c.imu_rate_limit_rad_s) ||
+        !(c.imu_rate_limit_rad_s > T(0)))
       return Status::bad_parameter;
     const T fast = c.control_period_s, slow = c.vision_period_s;
     const bool collapsed = c.layout == ControlLayout::collapsed;
@@ -142,33 +182,73 @@ class FlightController {
   }
 
   // Autonomy on, from the surfaces the pilot holds now. not_configured if
-  // configure() has not succeeded.
+  // configure() has not succeeded; non_finite for a non-finite surface or
+  // rate, bad_parameter for an IMU sample flagged invalid or beyond
+  // imu_rate_limit_rad_s (autonomy never starts on a bad IMU).
   Status engage(const ControlInputs<T>& in, T aileron_now_rad, T elevator_now_rad) noexcept {
     if (!configured_) return Status::not_configured;
     if (!std::isfinite(aileron_now_rad) || !std::isfinite(elevator_now_rad)) return Status::non_finite;
+    if (!std::isfinite(in.roll_rate_rad_s) || !std::isfinite(in.pitch_rate_rad_s)) return Status::non_finite;
+    if (!imu_ok(in)) return Status::bad_parameter;
     guidance_.reset();
     out_ = ControlOutputs<T>{};
+    handed_back_ = false;
+    inner_stale_ = false;
+    vision_lost_s_ = imu_lost_s_ = T(0);
     out_.aileron_rad = aileron_now_rad;
     out_.elevator_rad = elevator_now_rad;
     out_.roll_rate_command_rad_s = in.roll_rate_rad_s;
     out_.pitch_rate_command_rad_s = in.pitch_rate_rad_s;
     engage_inner(in);
     outer_engaged_ = false;
-    if (vision_ok(in)) engage_outer(in);
+    out_.imu_ok = true;
+    out_.vision_ok = vision_ok(in);
+    if (out_.vision_ok) engage_outer(in);
+    out_.mode = out_.vision_ok ? ControlMode::tracking : ControlMode::rate_hold;
     engaged_ = true;
     return Status::ok;
   }
 
-  void disengage() noexcept { engaged_ = false; }
+  void disengage() noexcept {
+    engaged_ = false;
+    handed_back_ = false;
+  }
+  // Autonomy ended on a fault (mode handed_back) and not engaged since.
+  bool handed_back() const noexcept { return handed_back_; }
 
   // One control period. Before engage() it returns zero surfaces.
   const ControlOutputs<T>& update(const ControlInputs<T>& in) noexcept {
     if (!engaged_) {
       out_ = ControlOutputs<T>{};
+      out_.mode = handed_back_ ? ControlMode::handed_back : ControlMode::disengaged;
       return out_;
     }
     const bool ok = vision_ok(in);
+    const bool imu = imu_ok(in);
+    // Each fault's clock runs while it lasts, whatever the other does.
+    vision_lost_s_ = ok ? T(0) : vision_lost_s_ + c_.control_period_s;
+    imu_lost_s_ = imu ? T(0) : imu_lost_s_ + c_.control_period_s;
+    if (expired(vision_lost_s_, c_.rate_hold_s) || expired(imu_lost_s_, c_.imu_hold_s)) return hand_back();
+    out_.vision_ok = ok;
+    out_.imu_ok = imu;
+    if (!imu) {
+      // No rate, so no loop can run: hold the surfaces, change no loop's state.
+      out_.mode = ControlMode::surface_hold;
+      out_.hold_s = imu_lost_s_;
+      inner_stale_ = true;
+      return out_;
+    }
+    if (inner_stale_) {
+      // The IMU is back: every loop starts again from the held surfaces and the rates now.
+      out_.roll_rate_command_rad_s = in.roll_rate_rad_s;
+      out_.pitch_rate_command_rad_s = in.pitch_rate_rad_s;
+      engage_inner(in);
+      outer_engaged_ = false;
+      inner_stale_ = false;
+    }
     if (!ok) {
+      out_.mode = ControlMode::rate_hold;
+      out_.hold_s = vision_lost_s_;
       if (outer_engaged_ || collapsed_) {
         // Fall back to the rate loops, from where the surfaces are.
         if (collapsed_ && outer_engaged_) engage_inner(in);
@@ -177,9 +257,10 @@ class FlightController {
       out_.roll_rate_command_rad_s = T(0);
       out_.pitch_rate_command_rad_s = T(0);
       run_rate_loops(in);
-      out_.vision_ok = false;
       return out_;
     }
+    out_.mode = ControlMode::tracking;
+    out_.hold_s = T(0);
     if (!outer_engaged_) engage_outer(in);
     if (in.vision_fresh) {
       const GuidanceOutput<T> g = guidance_.update(in.guidance);
@@ -197,7 +278,6 @@ class FlightController {
     } else {
       run_rate_loops(in);
     }
-    out_.vision_ok = true;
     return out_;
   }
 
@@ -205,6 +285,22 @@ class FlightController {
   bool vision_ok(const ControlInputs<T>& in) const noexcept {
     return in.vision_valid && in.vision_age_s <= c_.vision_timeout_s && std::isfinite(in.roll_rad) &&
            std::isfinite(in.pitch_rad) && std::isfinite(in.height_m) && in.height_m > T(0);
+  }
+
+  bool imu_ok(const ControlInputs<T>& in) const noexcept {
+    return in.imu_valid && std::fabs(in.roll_rate_rad_s) < c_.imu_rate_limit_rad_s &&
+           std::fabs(in.pitch_rate_rad_s) < c_.imu_rate_limit_rad_s;  // false for NaN
+  }
+
+  // A fault that has lasted longer than limit_s, rounded to the nearest whole control period.
+  bool expired(T lost_s, T limit_s) const noexcept { return lost_s > limit_s + T(0.5f) * c_.control_period_s; }
+
+  const ControlOutputs<T>& hand_back() noexcept {
+    engaged_ = false;
+    handed_back_ = true;
+    out_ = ControlOutputs<T>{};
+    out_.mode = ControlMode::handed_back;
+    return out_;
   }
 
   void run_rate_loops(const ControlInputs<T>& in) noexcept {
@@ -246,6 +342,9 @@ class FlightController {
   bool engaged_ = false;
   bool outer_engaged_ = false;
   bool collapsed_ = false;
+  bool handed_back_ = false;
+  bool inner_stale_ = false;  // the rate loops missed periods in surface_hold
+  T vision_lost_s_ = T(0), imu_lost_s_ = T(0);
 };
 
 }  // namespace beeline

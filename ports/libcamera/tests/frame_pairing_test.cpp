@@ -197,6 +197,53 @@ TEST(FramePairing, OutOfOrderFramesOfOneCameraNeedReorderDepth) {
   EXPECT_EQ(q.stats().late[0], 1);
 }
 
+// A camera that delivers a frame again (its timestamp repeated, a stuck
+// driver) or a frame stamped before the last one decided (a clock that went
+// backwards): such frames are dropped and never paired, so no pair
+// repeats an exposure or goes back in time; the camera's frames after them
+// pair as before.
+TEST(FramePairing, RepeatedOrBackwardTimestampsAreDroppedNotPaired) {
+  const auto f = stream(CameraSide::front, 20, 0, 10 * us, 21);
+  auto r = stream(CameraSide::rear, 20, 0, 10 * us, 22);
+  std::vector<Arrival> a = interleave(f, r);
+  // After rear frame 6: rear frame 6 again (same timestamp), then one stamped 3 periods back.
+  auto after = std::find_if(a.begin(), a.end(), [](const Arrival& x) { return x.side == CameraSide::rear && x.frame.id == 6; });
+  ASSERT_NE(after, a.end());
+  Arrival again = *after;
+  again.frame.id = 100;
+  Arrival back = *after;
+  back.frame.id = 101;
+  back.frame.timestamp_ns -= 3 * period_ns;
+  after = a.insert(after + 1, again);
+  a.insert(after + 1, back);
+  FramePairer p;
+  std::vector<std::int64_t> front_t, rear_t;
+  PairEvent e;
+  long dropped = 0;
+  for (const Arrival& x : a) {
+    p.push(x.side, x.frame);
+    while (p.next(e)) {
+      if (e.kind == PairEvent::pair) {
+        EXPECT_NE(e.rear.id, 100u);
+        EXPECT_NE(e.rear.id, 101u);
+        if (!rear_t.empty()) {
+          EXPECT_GT(e.rear.timestamp_ns, rear_t.back());
+          EXPECT_GT(e.front.timestamp_ns, front_t.back());
+        }
+        front_t.push_back(e.front.timestamp_ns);
+        rear_t.push_back(e.rear.timestamp_ns);
+      } else {
+        EXPECT_EQ(e.side, CameraSide::rear);
+        EXPECT_TRUE(e.rear.id == 100 || e.rear.id == 101) << e.rear.id;
+        ++dropped;
+      }
+    }
+  }
+  EXPECT_EQ(dropped, 2) << "both dropped (late, or without a partner when still pending)";
+  EXPECT_GE(p.stats().late[1], 1) << "the one stamped behind a decided frame is late";
+  EXPECT_EQ(rear_t.size(), 20u) << "every real frame still paired";
+}
+
 TEST(FramePairing, ConstantClockOffsetIsEstimatedDespiteAnEarlyDrop) {
   const std::int64_t offset = 11 * 1000 * us + 321 * us;  // rear clock 11.321 ms ahead (under T / 2)
   const auto f = stream(CameraSide::front, 100, 2000000000, 40 * us, 10, {50});
