@@ -31,6 +31,21 @@ option(BEELINE_BUILD_PORTS "Build the Linux board ports (ports/: sysfs PWM, libc
 # Warnings every project target is held to.
 set(BEELINE_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror)
 
+# The Cortex-M firmware (examples/firmware): a bare-metal toolchain
+# (cmake/toolchains/arm-none-eabi-cortex-m7.cmake, -m4f; presets mcu-m7,
+# mcu-m4) builds the firmware images and their emulator tests, and nothing else.
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  set(_firmware_default ON)
+else()
+  set(_firmware_default OFF)
+endif()
+option(BEELINE_BUILD_FIRMWARE "Build only the Cortex-M firmware (arm-none-eabi toolchain)" ${_firmware_default})
+if(BEELINE_BUILD_FIRMWARE)
+  enable_testing()
+  add_subdirectory(examples/firmware)
+  return()
+endif()
+
 # The real datasets (Middlebury, KITTI, calibration files) are not ours to
 # redistribute: tests that read them are registered only when they are found.
 set(_default_data "")

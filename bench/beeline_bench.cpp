@@ -81,6 +81,49 @@ void BM_ours_remap_x2_singletap(benchmark::State& state) {
 }
 BENCHMARK(BM_ours_remap_x2_singletap)->Unit(benchmark::kMicrosecond);
 
+// The same remaps with each backend (remap/remap.hpp), for the comparison in
+// one run; the two above run the build's default backend.
+template <typename Backend>
+void remap_pair_with(const beeline::RemapTableView& t, std::vector<std::uint8_t>& f, std::vector<std::uint8_t>& r) {
+  beeline::Status s1 = beeline::remap<Backend>(t, view_of(ref->raw_front, raw_w, raw_h), view_of(f, out_w, out_h));
+  beeline::Status s2 = beeline::remap<Backend>(t, view_of(ref->raw_rear, raw_w, raw_h), view_of(r, out_w, out_h));
+  benchmark::DoNotOptimize(s1);
+  benchmark::DoNotOptimize(s2);
+  benchmark::DoNotOptimize(f.data());
+  benchmark::DoNotOptimize(r.data());
+  benchmark::ClobberMemory();
+}
+
+template <typename Backend>
+void BM_ours_remap_x2_backend(benchmark::State& state, bool multi, bool needs_avx2) {
+#if BEELINE_HAVE_X86_BACKENDS
+  if (needs_avx2 && !__builtin_cpu_supports("avx2")) {
+    state.SkipWithError("no AVX2 on this CPU");
+    return;
+  }
+#else
+  (void)needs_avx2;
+#endif
+  const beeline::RemapTableView& t = multi ? ref->table_multi.view : ref->table_single.view;
+  std::vector<std::uint8_t> f(static_cast<std::size_t>(out_w) * out_h), r(f.size());
+  for (auto _ : state) remap_pair_with<Backend>(t, f, r);
+  state.counters["taps"] = static_cast<double>(t.num_taps());
+}
+void BM_ours_remap_x2_multitap_scalar(benchmark::State& s) { BM_ours_remap_x2_backend<beeline::remap_backend::Scalar>(s, true, false); }
+void BM_ours_remap_x2_singletap_scalar(benchmark::State& s) { BM_ours_remap_x2_backend<beeline::remap_backend::Scalar>(s, false, false); }
+BENCHMARK(BM_ours_remap_x2_multitap_scalar)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ours_remap_x2_singletap_scalar)->Unit(benchmark::kMicrosecond);
+#if BEELINE_HAVE_X86_BACKENDS
+void BM_ours_remap_x2_multitap_sse2(benchmark::State& s) { BM_ours_remap_x2_backend<beeline::remap_backend::Sse2>(s, true, false); }
+void BM_ours_remap_x2_singletap_sse2(benchmark::State& s) { BM_ours_remap_x2_backend<beeline::remap_backend::Sse2>(s, false, false); }
+void BM_ours_remap_x2_multitap_avx2(benchmark::State& s) { BM_ours_remap_x2_backend<beeline::remap_backend::Avx2>(s, true, true); }
+void BM_ours_remap_x2_singletap_avx2(benchmark::State& s) { BM_ours_remap_x2_backend<beeline::remap_backend::Avx2>(s, false, true); }
+BENCHMARK(BM_ours_remap_x2_multitap_sse2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ours_remap_x2_singletap_sse2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ours_remap_x2_multitap_avx2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ours_remap_x2_singletap_avx2)->Unit(benchmark::kMicrosecond);
+#endif
+
 void scharr_pair(const std::vector<std::uint8_t>& f, const std::vector<std::uint8_t>& r, std::vector<std::uint8_t>& gf,
                  std::vector<std::uint8_t>& gr) {
   beeline::Status s1 = beeline::scharr_u8(view_of(f, out_w, out_h), view_of(gf, out_w, out_h), beeline::Axis::y, 2);
@@ -437,6 +480,27 @@ void report_setup() {
               ref->table_single.view.num_taps(), out_w, bench::num_disp, bench::Matcher::working_bytes);
   std::printf("ours (bidirectional): %d of %d pixels valid (%.1f %%), mean disparity %.2f px\n", so.valid, so.total,
               100.0 * so.valid / so.total, so.mean);
+  {
+    // Every remap backend timed here gives the scalar specification's bytes on the reference frame.
+    std::vector<std::uint8_t> want(static_cast<std::size_t>(out_w) * out_h), want_r(want.size()), got(want.size()),
+        got_r(want.size());
+    std::printf("remap: default backend %s", beeline::to_string(beeline::remap_backend::Default::target));
+    for (const beeline::RemapTableView* t : {&ref->table_multi.view, &ref->table_single.view}) {
+      remap_pair_with<beeline::remap_backend::Scalar>(*t, want, want_r);
+      remap_pair(*t, got, got_r);
+      std::printf("; %s: default %s", t == &ref->table_multi.view ? "multi-tap" : "single-tap",
+                  got == want && got_r == want_r ? "= scalar" : "DIFFERS from scalar");
+#if BEELINE_HAVE_X86_BACKENDS
+      remap_pair_with<beeline::remap_backend::Sse2>(*t, got, got_r);
+      std::printf(", sse2 %s", got == want && got_r == want_r ? "= scalar" : "DIFFERS from scalar");
+      if (__builtin_cpu_supports("avx2")) {
+        remap_pair_with<beeline::remap_backend::Avx2>(*t, got, got_r);
+        std::printf(", avx2 %s", got == want && got_r == want_r ? "= scalar" : "DIFFERS from scalar");
+      }
+#endif
+    }
+    std::printf("\n");
+  }
 #if BEELINE_BENCH_HAVE_OPENCV
   std::printf("OpenCV %s: cv::remap maps CV_16SC2 + CV_16UC1 %zu B per camera; threads %d\n", CV_VERSION,
               cvp->map_bytes(), cv::getNumThreads());

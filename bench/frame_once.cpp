@@ -11,8 +11,9 @@
 // (inclusive Ir of each stage / N = instructions per frame), or total Ir of
 // N = 11 minus N = 1, divided by 10. Stages: remap x2 (multi-tap default, or
 // single-tap with the argument "single"), scharr_u8 x2, match (bidirectional,
-// or one-way with "oneway"; the build's default backend, or the one named by
-// the argument "scalar", "sse2", "avx2" or "neon").
+// or one-way with "oneway"). Remap and match run the build's default backends,
+// or the one named by the argument "scalar", "sse2", "avx2" or "neon"
+// (remap/remap.hpp, stereo/sad.hpp); "remap=NAME" sets the remap's alone.
 //
 // ARM (cross builds, no callgrind): with "only=remap", "only=scharr" or
 // "only=match" the loop runs that stage alone, on the reference frame's
@@ -50,15 +51,38 @@ beeline::Status configure_with(bool lr) {
 
 int (*match_chosen)() = match_with<bench::Matcher::backend>;
 
+// The remap of both cameras with one backend (remap/remap.hpp).
+template <typename Backend>
+int remap_with(const beeline::RemapTableView& t, const bench::Reference& ref) {
+  using bench::view_of;
+  const beeline::Status s1 = beeline::remap<Backend>(t, view_of(ref.raw_front, bench::raw_w, bench::raw_h),
+                                                     view_of(f, bench::out_w, bench::out_h));
+  const beeline::Status s2 = beeline::remap<Backend>(t, view_of(ref.raw_rear, bench::raw_w, bench::raw_h),
+                                                     view_of(r, bench::out_w, bench::out_h));
+  return static_cast<int>(s1) | static_cast<int>(s2);
+}
+
+int (*remap_chosen)(const beeline::RemapTableView&, const bench::Reference&) = remap_with<beeline::remap_backend::Default>;
+
+// The remap backend named `name`, or null if this build or CPU has none of that name.
+int (*remap_named(const char* name))(const beeline::RemapTableView&, const bench::Reference&) {
+  if (std::strcmp(name, "scalar") == 0) return remap_with<beeline::remap_backend::Scalar>;
+#if BEELINE_HAVE_X86_BACKENDS
+  if (std::strcmp(name, "sse2") == 0) return remap_with<beeline::remap_backend::Sse2>;
+  if (std::strcmp(name, "avx2") == 0 && __builtin_cpu_supports("avx2")) return remap_with<beeline::remap_backend::Avx2>;
+#endif
+#if BEELINE_HAVE_NEON_BACKEND
+  if (std::strcmp(name, "neon") == 0) return remap_with<beeline::remap_backend::Neon>;
+#endif
+  return nullptr;
+}
+
 }  // namespace
 
 extern "C" {
 
 __attribute__((noinline)) int beeline_stage_remap(const beeline::RemapTableView* t, const bench::Reference* ref) {
-  using bench::view_of;
-  const beeline::Status s1 = beeline::remap(*t, view_of(ref->raw_front, bench::raw_w, bench::raw_h), view_of(f, bench::out_w, bench::out_h));
-  const beeline::Status s2 = beeline::remap(*t, view_of(ref->raw_rear, bench::raw_w, bench::raw_h), view_of(r, bench::out_w, bench::out_h));
-  return static_cast<int>(s1) | static_cast<int>(s2);
+  return remap_chosen(*t, *ref);
 }
 
 __attribute__((noinline)) int beeline_stage_scharr() {
@@ -77,6 +101,7 @@ int main(int argc, char** argv) {
   bool single = false, oneway = false;
   const char* only = nullptr;  // one stage alone (the ARM instruction counts)
   const char* backend = beeline::to_string(bench::Matcher::backend::target);
+  const char* remap_name = nullptr;  // the same as the matcher's when named
   for (int i = 2; i < argc; ++i) {
     if (std::strcmp(argv[i], "single") == 0) single = true;
     if (std::strcmp(argv[i], "oneway") == 0) oneway = true;
@@ -84,11 +109,18 @@ int main(int argc, char** argv) {
         std::strcmp(argv[i], "neon") == 0)
       backend = argv[i];
     if (std::strncmp(argv[i], "only=", 5) == 0) only = argv[i] + 5;
+    if (std::strncmp(argv[i], "remap=", 6) == 0) remap_name = argv[i] + 6;
+  }
+  if (remap_name == nullptr) remap_name = backend;
+  remap_chosen = remap_named(remap_name);
+  if (remap_chosen == nullptr) {
+    std::fprintf(stderr, "remap backend %s not available here\n", remap_name);
+    return 1;
   }
   const bool only_ok = only == nullptr || std::strcmp(only, "remap") == 0 || std::strcmp(only, "scharr") == 0 ||
                        std::strcmp(only, "match") == 0;
   if (n < 0 || !only_ok) {
-    std::fprintf(stderr, "usage: %s N [single] [oneway] [scalar|sse2|avx2|neon] [only=remap|scharr|match]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s N [single] [oneway] [scalar|sse2|avx2|neon] [remap=scalar|sse2|avx2|neon] [only=remap|scharr|match]\n", argv[0]);
     return 1;
   }
   static bench::Reference ref;
@@ -135,7 +167,8 @@ int main(int argc, char** argv) {
   }
   long valid = 0;
   for (beeline::disparity_q4 d : disp) valid += d >= 0;
-  std::printf("frames %d, table %s (%u taps), match %s (%s backend): %ld valid disparities, status %d\n", n,
-              single ? "single-tap" : "multi-tap", t.num_taps(), oneway ? "one-way" : "bidirectional", backend, valid, status);
+  std::printf("frames %d, table %s (%u taps, %s remap), match %s (%s backend): %ld valid disparities, status %d\n", n,
+              single ? "single-tap" : "multi-tap", t.num_taps(), remap_name, oneway ? "one-way" : "bidirectional",
+              backend, valid, status);
   return status == 0 ? 0 : 1;
 }

@@ -5,11 +5,13 @@
 #   sh cmake/bootstrap.sh bench    also Google Benchmark
 #   sh cmake/bootstrap.sh fuzz     also clang's libFuzzer and sanitizer runtimes (tests/fuzz)
 #   sh cmake/bootstrap.sh cross    also the AArch64 and ARMv7-A cross compilers and qemu-user
+#   sh cmake/bootstrap.sh mcu      also the Cortex-M (arm-none-eabi, newlib) compiler and qemu-system-arm
 set -eu
 packages="cmake make g++ clang libeigen3-dev libgtest-dev libgmock-dev libcli11-dev libstb-dev pkg-config libopencv-dev libyaml-cpp-dev nlohmann-json3-dev libtinyxml2-dev gnuplot-nox libnlopt-cxx-dev libcamera-dev"
 [ "${1:-}" = bench ] && packages="$packages libbenchmark-dev valgrind"
 [ "${1:-}" = fuzz ] && packages="$packages clang-14 libclang-rt-14-dev"
 [ "${1:-}" = cross ] && packages="$packages g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user"
+[ "${1:-}" = mcu ] && packages="$packages gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm"
 missing=""
 for p in $packages; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing="$missing $p"

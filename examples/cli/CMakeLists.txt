@@ -11,16 +11,17 @@ set_target_properties(beeline_cli PROPERTIES OUTPUT_NAME beeline)
 target_compile_features(beeline_cli PRIVATE cxx_std_17)
 target_link_libraries(beeline_cli PRIVATE beeline::beeline CLI11::CLI11 PkgConfig::STB Threads::Threads)
 target_compile_options(beeline_cli PRIVATE ${BEELINE_WARNINGS})
-# calibrate-stereo (cmd_calibrate.cpp): NLopt's BOBYQA (Debian libnlopt-cxx-dev) and the rig file
+# calibrate-stereo (cmd_calibrate.cpp), run and tables: NLopt's BOBYQA (Debian libnlopt-cxx-dev) and the rig file
 # libraries of io/calibration.hpp; without them the subcommand is left out.
 find_package(NLopt CONFIG QUIET)
 find_package(yaml-cpp QUIET)
 find_package(nlohmann_json 3 QUIET)
 find_package(tinyxml2 QUIET)
 if(NLopt_FOUND AND yaml-cpp_FOUND AND nlohmann_json_FOUND AND tinyxml2_FOUND)
-  target_sources(beeline_cli PRIVATE cmd_calibrate.cpp cmd_run.cpp)
+  target_sources(beeline_cli PRIVATE cmd_calibrate.cpp cmd_run.cpp cmd_tables.cpp)
   target_link_libraries(beeline_cli PRIVATE ${NLOPT_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json tinyxml2::tinyxml2)
   target_compile_definitions(beeline_cli PRIVATE BEELINE_HAVE_CALIBRATE=1)
+  set_property(GLOBAL PROPERTY BEELINE_HAVE_TABLES_CMD ON)  # `beeline tables` (examples/firmware, tests/cli)
 else()
   message(STATUS "beeline CLI: NLopt (libnlopt-cxx-dev), yaml-cpp, nlohmann_json or tinyxml2 not found, "
                  "calibrate-stereo not built")

@@ -6,6 +6,7 @@
 //   beeline render --scene arena|terrain -o DIR     synthetic raw frames and truth (cmd_render.cpp)
 //   beeline run FRONT REAR --rig RIG.yaml          the pipeline on one raw pair, JSON as fit (cmd_run.cpp)
 //   beeline calibrate-stereo FRONT REAR --rig RIG.yaml -o RIG.yaml   rear camera correction (cmd_calibrate.cpp)
+//   beeline tables RIG.yaml -o tables.hpp          remap and ray tables as a header for flash (cmd_tables.cpp)
 //
 // Every error prints one line on stderr and exits with status 2; outputs are
 // written only once everything has succeeded, each one atomically, so a
@@ -40,6 +41,7 @@
 #include "cmd_fit.hpp"
 #include "cmd_render.hpp"
 #include "cmd_run.hpp"
+#include "cmd_tables.hpp"
 
 namespace {
 
@@ -332,9 +334,11 @@ int main(int argc, char** argv) {
   beeline_cli::add_demo(app);
   beeline_cli::add_fly(app);
   beeline_cli::RunOptions run;
+  beeline_cli::TablesOptions tables;
 #if BEELINE_HAVE_CALIBRATE
   beeline_cli::add_run(app, run);
   beeline_cli::add_calibrate(app);
+  beeline_cli::add_tables(app, tables);
 #endif
   try {
     app.parse(argc, argv);
@@ -356,6 +360,7 @@ int main(int argc, char** argv) {
 #if BEELINE_HAVE_CALIBRATE
   if (app.got_subcommand("run")) return beeline_cli::run_run(run);
   if (app.got_subcommand("calibrate-stereo")) return beeline_cli::run_calibrate();
+  if (app.got_subcommand("tables")) return beeline_cli::run_tables(tables);
 #endif
   return run_synth(synth);
 }

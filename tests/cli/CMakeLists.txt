@@ -346,3 +346,31 @@ cli_bad_run(frame_not_image ${_rw}/rig.yaml ${_rr} --rig ${_rw}/rig.yaml --dispa
 cli_bad_run(frame_size ${_rf} ${_rr} --rig ${PROJECT_SOURCE_DIR}/examples/rigs/reference.yaml --disparity ${_rw}/bad.pfm)
 cli_bad_run(texture ${_rf} ${_rr} --rig ${_rw}/rig.yaml --texture -5 --disparity ${_rw}/bad.pfm)
 cli_bad_run(output_folder_missing ${_rf} ${_rr} --rig ${_rw}/rig.yaml --disparity ${_rw}/no/such/bad.pfm)
+
+# ---- beeline tables: the headers examples/firmware generates with it, compiled in and
+# compared with the tables generated in memory from the same rig; and its bad options.
+if(TARGET beeline_fw_host_tools)
+  add_executable(beeline_tables_check tables_check.cpp)
+  add_dependencies(beeline_tables_check beeline_fw_host_tools)
+  target_include_directories(beeline_tables_check PRIVATE ${PROJECT_BINARY_DIR}/examples/firmware/tables)
+  target_link_libraries(beeline_tables_check PRIVATE beeline::beeline yaml-cpp nlohmann_json::nlohmann_json
+                        tinyxml2::tinyxml2)
+  target_compile_features(beeline_tables_check PRIVATE cxx_std_17)
+  target_compile_options(beeline_tables_check PRIVATE ${BEELINE_WARNINGS})
+  add_test(NAME cli_tables_read_back COMMAND beeline_tables_check ${PROJECT_SOURCE_DIR}/examples/rigs/mcu_320x240.yaml)
+  set(_tw ${_w}/tables)
+  file(MAKE_DIRECTORY ${_tw})
+  set(_mcu_rig ${PROJECT_SOURCE_DIR}/examples/rigs/mcu_320x240.yaml)
+  cli_run(tables_half 0 ARGS tables ${_mcu_rig} -o ${_tw}/half.hpp --scale half --name t_half --max-taps-per-axis 2
+          STDOUT_LINES 1 STDERR_LINES 0)
+  function(cli_bad_tables name)
+    cli_run(bad_tables_${name} 2 ARGS tables ${ARGN} STDERR_LINES 1 STDOUT_LINES 0 NO_FILES ${_tw}/bad.hpp)
+  endfunction()
+  cli_bad_tables(no_output ${_mcu_rig})
+  cli_bad_tables(rig_missing ${_tw}/none.yaml -o ${_tw}/bad.hpp)
+  cli_bad_tables(rig_not_yaml ${CMAKE_CURRENT_SOURCE_DIR}/pfm_check.cpp -o ${_tw}/bad.hpp)
+  cli_bad_tables(scale ${_mcu_rig} -o ${_tw}/bad.hpp --scale third)
+  cli_bad_tables(name ${_mcu_rig} -o ${_tw}/bad.hpp --name 9lives)
+  cli_bad_tables(max_taps ${_mcu_rig} -o ${_tw}/bad.hpp --max-taps-per-axis 3)
+  cli_bad_tables(folder_missing ${_mcu_rig} -o ${_tw}/none/bad.hpp)
+endif()

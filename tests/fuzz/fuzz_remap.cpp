@@ -4,7 +4,8 @@
 // exactly the tables whose remap matches a double-precision reference, and
 // remap / remap_rows must never read or write outside the arrays they are
 // given, whatever the table (every array is sized exactly, so ASan sees any
-// overrun).
+// overrun). Every SIMD backend the build and CPU have (remap/remap.hpp) gives
+// the scalar specification's Status and bytes, on every table, corrupt or not.
 #include <fuzzer/FuzzedDataProvider.h>
 
 #include <cmath>
@@ -18,6 +19,36 @@
 
 using beeline::RemapTap;
 using beeline::Status;
+
+namespace {
+
+// Backend against the scalar backend on rows [b0, b1) (whole image: b0 = -2),
+// each into its own copy of `out`: the same Status and the same bytes.
+template <typename Backend>
+void check_backend(const beeline::RemapTableView& t, const beeline::ImageView<const std::uint8_t>& rv,
+                   const std::vector<std::uint8_t>& out, int w, int h, int out_stride, int b0, int b1) {
+  std::vector<std::uint8_t> want = out, got = out;
+  const beeline::ImageView<std::uint8_t> wv(want.data(), w, h, out_stride), gv(got.data(), w, h, out_stride);
+  const Status sw = b0 == -2 ? beeline::remap<beeline::remap_backend::Scalar>(t, rv, wv)
+                             : beeline::remap_rows<beeline::remap_backend::Scalar>(t, rv, wv, b0, b1);
+  const Status sg = b0 == -2 ? beeline::remap<Backend>(t, rv, gv) : beeline::remap_rows<Backend>(t, rv, gv, b0, b1);
+  BEELINE_FUZZ_CHECK(sg == sw);
+  BEELINE_FUZZ_CHECK(got == want);
+}
+
+void check_backends(const beeline::RemapTableView& t, const beeline::ImageView<const std::uint8_t>& rv,
+                    const std::vector<std::uint8_t>& out, int w, int h, int out_stride, int b0, int b1) {
+#if BEELINE_HAVE_X86_BACKENDS
+  check_backend<beeline::remap_backend::Sse2>(t, rv, out, w, h, out_stride, b0, b1);
+  if (__builtin_cpu_supports("avx2")) check_backend<beeline::remap_backend::Avx2>(t, rv, out, w, h, out_stride, b0, b1);
+#endif
+#if BEELINE_HAVE_NEON_BACKEND
+  check_backend<beeline::remap_backend::Neon>(t, rv, out, w, h, out_stride, b0, b1);
+#endif
+  (void)t, (void)rv, (void)out, (void)w, (void)h, (void)out_stride, (void)b0, (void)b1;
+}
+
+}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   FuzzedDataProvider in(data, size);
@@ -68,6 +99,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::vector<std::uint8_t> out(static_cast<std::size_t>(out_stride) * (h - 1) + w, 0xA5);
   const beeline::ImageView<const std::uint8_t> rv(raw.data(), raw_w, raw_h, raw_stride);
   const beeline::ImageView<std::uint8_t> ov(out.data(), w, h, out_stride);
+  check_backends(t, rv, out, w, h, out_stride, -2, -2);
   const Status s = beeline::remap(t, rv, ov);
   if (valid == Status::ok) {
     BEELINE_FUZZ_CHECK(s == Status::ok);
@@ -98,6 +130,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // A band of rows, on any table.
   const int b0 = in.ConsumeIntegralInRange(-1, h + 1);
   const int b1 = in.ConsumeIntegralInRange(-1, h + 1);
+  check_backends(t, rv, out, w, h, out_stride, b0, b1);
   const Status sb = beeline::remap_rows(t, rv, ov, b0, b1);
   if (b0 < 0 || b1 < b0 || b1 > h) BEELINE_FUZZ_CHECK(sb == Status::bad_parameter);
   if (valid == Status::ok && b0 >= 0 && b0 <= b1 && b1 <= h) BEELINE_FUZZ_CHECK(sb == Status::ok);

@@ -1,11 +1,26 @@
 // The remap kernel: raw camera image -> remapped ("mirror") image through a
-// precomputed table. Integer only; this scalar code is the specification.
+// precomputed table. Integer only; the scalar code here is the specification.
 //
 // Per tap, with p00 = raw(x, y), p01 = raw(x+1, y), p10 = raw(x, y+1),
 // p11 = raw(x+1, y+1) and Q7 weights fx, fy:
 //   v = p00 (128-fx)(128-fy) + p01 fx (128-fy) + p10 (128-fx) fy + p11 fx fy   (Q14)
 // A pixel with n = 2^L taps writes (sum v + 2^(13+L)) >> (14+L): the mean of
 // its taps rounded to nearest (halves up). The sum fits uint32 (64 taps max).
+//
+// Backends. Each output row starts with one call to the backend,
+// `Backend::row(t, raw, dst, k)`, which either does the whole row and returns
+// true, or writes nothing the specification would not write and returns
+// false; the scalar loop below, the specification, then does the row (all of
+// them for remap_backend::Scalar, whose call does nothing). A vector backend
+// takes the row in runs of pixels with the same code and returns false for
+// anything out of the ordinary (a bad code or row span, a tap outside the raw
+// image, a weight above 128, a raw image under 2 x 2), so results and Status
+// are the specification's bit for bit, on every table
+// (tests/remap_simd_test.cpp). The backend is a template parameter,
+// defaulting to the build's target (core/target.hpp): SSE2
+// (remap/remap_sse2.hpp), AVX2 (remap/remap_avx2.hpp), NEON
+// (remap/remap_neon.hpp), or Scalar; remap<remap_backend::Scalar>(...) runs
+// the specification alone.
 #pragma once
 
 #include <cstddef>
@@ -14,6 +29,10 @@
 #include "beeline/core/fixed_point.hpp"
 #include "beeline/core/image.hpp"
 #include "beeline/core/status.hpp"
+#include "beeline/core/target.hpp"
+#include "beeline/remap/remap_avx2.hpp"
+#include "beeline/remap/remap_neon.hpp"
+#include "beeline/remap/remap_sse2.hpp"
 #include "beeline/remap/table.hpp"
 
 namespace beeline {
@@ -23,6 +42,29 @@ static_assert((std::uint64_t{255} << (2 * remap_frac_bits + 2 * remap_max_log2_t
                       (std::uint64_t{1} << (2 * remap_frac_bits + 2 * remap_max_log2_taps_per_axis - 1)) <=
                   0xFFFFFFFFu,
               "remap: the largest pixel sum must fit uint32");
+
+namespace remap_backend {
+
+// The specification alone: the row call does nothing.
+struct Scalar {
+  static constexpr Target target = Target::scalar;
+  static bool row(const RemapTableView&, const ImageView<const std::uint8_t>&, std::uint8_t*, int) noexcept {
+    return false;
+  }
+};
+
+// The build's backend. DSP has none yet: scalar there.
+#if BEELINE_TARGET_AVX2
+using Default = Avx2;
+#elif BEELINE_TARGET_SSE2
+using Default = Sse2;
+#elif BEELINE_TARGET_NEON
+using Default = Neon;
+#else
+using Default = Scalar;
+#endif
+
+}  // namespace remap_backend
 
 namespace detail {
 
@@ -47,6 +89,7 @@ inline Status check_remap_args(const RemapTableView& t, const ImageView<const st
 // Errors: null_buffer, zero_size, stride_too_small (views), table_mismatch
 // (raw or out not the table's sizes), bad_parameter (row range), table_corrupt
 // (rows before the corrupt one are already written).
+template <typename Backend = remap_backend::Default>
 inline Status remap_rows(const RemapTableView& t, ImageView<const std::uint8_t> raw, ImageView<std::uint8_t> out,
                          int row_begin, int row_end) noexcept {
   if (Status s = detail::check_remap_args(t, raw, out); s != Status::ok) return s;
@@ -60,6 +103,7 @@ inline Status remap_rows(const RemapTableView& t, ImageView<const std::uint8_t> 
   const std::ptrdiff_t stride = raw.stride;
 
   for (int k = row_begin; k < row_end; ++k) {
+    if (Backend::row(t, raw, out.row(k), k)) continue;
     std::uint32_t p = t.row_start[k];
     const std::uint32_t end = t.row_start[k + 1];
     if (end < p || end > total) return Status::table_corrupt;
@@ -97,9 +141,10 @@ inline Status remap_rows(const RemapTableView& t, ImageView<const std::uint8_t> 
 }
 
 // Remaps the whole image.
+template <typename Backend = remap_backend::Default>
 inline Status remap(const RemapTableView& t, ImageView<const std::uint8_t> raw, ImageView<std::uint8_t> out) noexcept {
   if (Status s = detail::check_remap_args(t, raw, out); s != Status::ok) return s;
-  return remap_rows(t, raw, out, 0, t.height);
+  return remap_rows<Backend>(t, raw, out, 0, t.height);
 }
 
 }  // namespace beeline

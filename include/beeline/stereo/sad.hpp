@@ -13,7 +13,7 @@
 // sad_backend::Scalar, whose calls do nothing). The backend is a template
 // parameter, defaulting to the build's target (core/target.hpp): SSE2
 // (stereo/sad_sse2.hpp), AVX2 (stereo/sad_avx2.hpp), NEON (stereo/sad_neon.hpp),
-// or Scalar; so
+// the Cortex-M DSP extension (stereo/sad_dsp.hpp), or Scalar; so
 // SadMatcher<W, D, sad_backend::Scalar> and SadMatcher<W, D, sad_backend::Avx2>
 // are distinct types that one program can hold side by side.
 //
@@ -37,6 +37,7 @@
 #include "beeline/core/status.hpp"
 #include "beeline/core/target.hpp"
 #include "beeline/stereo/sad_avx2.hpp"
+#include "beeline/stereo/sad_dsp.hpp"
 #include "beeline/stereo/sad_neon.hpp"
 #include "beeline/stereo/sad_sse2.hpp"
 
@@ -114,13 +115,15 @@ struct Scalar {
   }
 };
 
-// The build's backend. DSP has none yet: scalar there.
+// The build's backend.
 #if BEELINE_TARGET_AVX2
 using Default = Avx2;
 #elif BEELINE_TARGET_SSE2
 using Default = Sse2;
 #elif BEELINE_TARGET_NEON
 using Default = Neon;
+#elif BEELINE_TARGET_DSP && BEELINE_HAVE_DSP_BACKEND
+using Default = Dsp;
 #else
 using Default = Scalar;
 #endif
@@ -171,6 +174,7 @@ class SadMatcher {
     return Status::ok;
   }
 
+  // The configured parameters (all zero before a configure() succeeds).
   const MatchParams& params() const noexcept { return params_; }
 
   // Writes the front-referenced disparity (Q4; negative = invalid, with the
@@ -467,7 +471,7 @@ class SadMatcher {
   // static matcher is placed in .bss (a nonzero default here would put the
   // whole object, 52.6 KB at the reference size, in .data, whose initial
   // image firmware also carries in flash).
-  MatchParams params_{};
+  MatchParams params_{0, 0, false, 0, 0, 0};
   int width_ = 0;
   int height_ = 0;
   bool configured_ = false;

@@ -1,0 +1,53 @@
+# The firmware image under qemu-system-arm against its host twin on the same
+# frames: the result files (disparity checksums, roll, pitch, height, the
+# commands, floats as bit patterns) must be byte-identical.
+#   cmake -DQEMU=qemu-system-arm -DBOARD=mps2-an500 -DELF=fw.elf -DTWIN=host_twin
+#         -DFRAMES=frames.bin -DWORK=dir [-DMAX=n] -P compare.cmake
+cmake_minimum_required(VERSION 3.25)
+if(NOT DEFINED MAX)
+  set(MAX 1000000)
+endif()
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+execute_process(COMMAND ${TWIN} ${FRAMES} ${WORK}/host.txt ${MAX} RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "host twin failed (${rc}): ${err}")
+endif()
+string(TIMESTAMP t0 "%s")
+execute_process(
+  COMMAND ${QEMU} -M ${BOARD} -nographic -monitor none -serial null
+          -semihosting-config enable=on,target=native,arg=fw,arg=${FRAMES},arg=${WORK}/target.txt,arg=${MAX}
+          -kernel ${ELF}
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 580)
+string(TIMESTAMP t1 "%s")
+math(EXPR dt "${t1} - ${t0}")
+message(STATUS "${BOARD}: ${out}${err}(${dt} s under emulation)")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "firmware under ${BOARD} failed (${rc})")
+endif()
+file(READ ${WORK}/host.txt host)
+file(READ ${WORK}/target.txt target)
+if(host STREQUAL "")
+  message(FATAL_ERROR "no results from the host twin")
+endif()
+if(NOT host STREQUAL target)
+  string(REPLACE "\n" ";" hl "${host}")
+  string(REPLACE "\n" ";" tl "${target}")
+  list(LENGTH hl n)
+  math(EXPR last "${n} - 1")
+  foreach(i RANGE ${last})
+    list(GET hl ${i} a)
+    list(LENGTH tl tn)
+    set(b "<missing>")
+    if(i LESS tn)
+      list(GET tl ${i} b)
+    endif()
+    if(NOT a STREQUAL b)
+      message("host:   ${a}\ntarget: ${b}")
+    endif()
+  endforeach()
+  message(FATAL_ERROR "the firmware's results differ from the host twin's")
+endif()
+string(REGEX MATCHALL "\n" lines "${host}")
+list(LENGTH lines n)
+message(STATUS "${n} frames bit-identical with the host twin")
