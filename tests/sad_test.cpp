@@ -126,13 +126,14 @@ std::vector<int> reference_match(const Gray& f, const Gray& b, const MatchParams
       // The mean of the forward disparity and the reverse one at the rear
       // position it lands on, k + v / 16, linear between the rear rows about
       // it, rounded to the nearest 1/16 (halves up); kept as is where either
-      // rear row has no estimate.
+      // rear row has no estimate within the tolerance of the forward one.
       const double land = k + v / 16.0;
       const int k0 = static_cast<int>(std::floor(land));
       const double a = land - k0;
       const int r0 = rear[idx(c, k0)];
       const int r1 = a > 0.0 ? rear[idx(c, k0 + 1)] : 0;
-      if (r0 < 0 || r1 < 0) continue;
+      if (r0 < 0 || r1 < 0 || std::abs(v - r0) > p.lr_tolerance_q4 || (a > 0.0 && std::abs(v - r1) > p.lr_tolerance_q4))
+        continue;
       const double reverse = (1.0 - a) * r0 + a * r1;
       out[idx(c, k)] = static_cast<int>(std::floor(0.5 * (v + reverse) + 0.5));
     }

@@ -113,7 +113,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (best_cost < 0 || cost < best_cost) best_cost = cost, best = d;
       }
       const int frac = v - best * beeline::disparity_one;
-      BEELINE_FUZZ_CHECK(frac >= -8 && frac <= 8);
+      // lr_average moves a kept disparity by at most half the tolerance (and the rounding).
+      const int slack = p.lr_check && p.lr_average ? p.lr_tolerance_q4 / 2 + 1 : 0;
+      BEELINE_FUZZ_CHECK(frac >= -8 - slack && frac <= 8 + slack);
     }
   }
 #if BEELINE_HAVE_X86_BACKENDS

@@ -444,7 +444,8 @@ class SadMatcher {
   // k + nd - 1: decided and still in the ring) give the reverse disparity at
   // k + v, ((16 - a) rv0 + a rv1) / 16; the output is the mean with v,
   // (16 v + (16 - a) rv0 + a rv1 + 16) >> 5, rounded half up (all terms
-  // non-negative, at most 2^15 * 32: int). An invalid rv0 or rv1 keeps v.
+  // non-negative, at most 2^15 * 32: int). Where rv0 or rv1 is invalid or
+  // not within the tolerance of v, v is kept: so |output - v| <= tol / 2.
   void check_row(disparity_q4* out, int k) noexcept {
     const int tol = params_.lr_tolerance_q4;
     const bool average = params_.lr_average;
@@ -461,7 +462,8 @@ class SadMatcher {
       const int a = v & (disparity_one - 1);
       const int rv0 = rear_row(k0)[c];
       const int rv1 = a != 0 ? rear_row(k0 + 1)[c] : 0;
-      if (rv0 < 0 || rv1 < 0) continue;
+      if (rv0 < 0 || rv1 < 0 || sad_detail::absdiff(v, rv0) > tol || (a != 0 && sad_detail::absdiff(v, rv1) > tol))
+        continue;
       const int sum = disparity_one * v + (disparity_one - a) * rv0 + a * rv1;
       out[c] = static_cast<disparity_q4>((sum + disparity_one) >> (disparity_frac_bits + 1));
     }
