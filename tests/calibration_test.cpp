@@ -487,6 +487,7 @@ void expect_same_rig(const Rig& a, const Rig& b) {
   EXPECT_EQ(a.remap.r_max, b.remap.r_max);
   EXPECT_EQ(a.match.num_disparities, b.match.num_disparities);
   EXPECT_EQ(a.match.window, b.match.window);
+  EXPECT_EQ(a.match.window_cols, b.match.window_cols);
   EXPECT_EQ(a.cam0_extra_yaml, b.cam0_extra_yaml);
   EXPECT_EQ(a.cam1_extra_yaml, b.cam1_extra_yaml);
   EXPECT_EQ(a.extra_yaml, b.extra_yaml);
@@ -542,7 +543,7 @@ TEST_F(Calibration, RigRoundTripKeepsEverything) {
   const std::string text = coaxial_camchain() +
                            "beeline:\n  R_body_cam0:\n  - [0.0, 0.0, 1.0]\n  - [-1.0, 0.0, 0.0]\n  - [0.0, -1.0, 0.0]\n"
                            "  remap:\n    cols: 160\n    rows: 240\n    psi_min_deg: -90.5\n    psi_max_deg: 95.25\n"
-                           "    r_max: 3.2\n  matcher:\n    disparities: 24\n    window: 11\n"
+                           "    r_max: 3.2\n  matcher:\n    disparities: 24\n    window: 21\n    window_cols: 5\n"
                            "notes:\n  who: bench rig\n  when: [2024, 5]\n";
   const auto a = beeline::io::read_rig(write("in.yaml", text));
   ASSERT_TRUE(a.ok()) << a.error;
@@ -550,7 +551,8 @@ TEST_F(Calibration, RigRoundTripKeepsEverything) {
   EXPECT_EQ(a.rig.remap.width, 160);
   EXPECT_EQ(a.rig.remap.psi_min_deg, -90.5);
   EXPECT_EQ(a.rig.match.num_disparities, 24);
-  EXPECT_EQ(a.rig.match.window, 11);
+  EXPECT_EQ(a.rig.match.window, 21);
+  EXPECT_EQ(a.rig.match.window_cols, 5);
   EXPECT_LT((a.rig.R_cam1_cam0 - rig_R).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_NE(a.rig.cam1_extra_yaml.find("cam_overlaps: [0]"), std::string::npos) << a.rig.cam1_extra_yaml;
   EXPECT_NE(a.rig.extra_yaml.find("who: bench rig"), std::string::npos) << a.rig.extra_yaml;
@@ -705,6 +707,14 @@ TEST(RigFile, Errors) {
   expect_error(err(replaced(base, "  matcher:", "  matchers:")), "beeline.matchers");
   expect_error(err(replaced(base, "    window: 9", "    window: 8")), "beeline.matcher.window");
   expect_error(err(replaced(base, "    window: 9", "    window: 9.0")), "beeline.matcher.window");
+  expect_error(err(replaced(base, "    window: 9", "    window: 33")), "beeline.matcher.window: 33 must be odd, 3 to 31");
+  EXPECT_EQ(err(replaced(base, "    window: 9", "    window: 31\n    window_cols: 7")), "");  // 217 pixels
+  expect_error(err(replaced(base, "    window: 9", "    window: 31\n    window_cols: 9")),
+               "beeline.matcher.window: 31 rows x 9 columns is over 225 pixels");
+  expect_error(err(replaced(base, "    window: 9", "    window: 21")), "over 225 pixels");  // square: 21 x 21
+  expect_error(err(replaced(base, "    window: 9", "    window: 9\n    window_cols: 4")), "beeline.matcher.window_cols");
+  expect_error(err(replaced(base, "    window: 9", "    window: 9\n    window_cols: 17")), "beeline.matcher.window_cols");
+  expect_error(err(replaced(base, "    window: 9", "    window: 9\n    window_cols: five")), "beeline.matcher.window_cols");
   expect_error(err(replaced(base, "    disparities: 16", "    disparities: 300")), "beeline.matcher.disparities");
   expect_error(err(replaced(base, "    cols: 200", "    cols: 200.5")), "beeline.remap.cols");
   expect_error(err(replaced(base, "    rows: 288", "    rows: 0")), "beeline.remap.rows");

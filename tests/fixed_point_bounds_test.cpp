@@ -10,7 +10,7 @@
 // remap     pixel sum + rounding      64 taps (8 x 8) of the above                64 * 255 * 2^14 + 2^19 < 2^28   uint32
 // scharr    gradient g                rows 0 | x | 255 (or columns)               |g| <= 16 * 255 = 4080         int16 / int
 // scharr    8-bit g / 2^s + 128       g = +-4080, s = 0..8                        saturates to 0..255            int
-// sad       column sum                window 15, all-0 front vs all-255 rear      15 * 255 = 3825                uint16
+// sad       column sum                window 31 rows, all-0 front vs all-255 rear 31 * 255 = 7905                uint16
 // sad       window cost               same                                        225 * 255 = 57375 < 0xFFFF     uint16
 // sad       texture sum               all-0 front: |0 - 128| per pixel            225 * 128 = 28800              uint16
 // sad       uniqueness c0 (100 + p)   cost 57375, p = 1000                        63,112,500 < 2^31              long
@@ -151,9 +151,11 @@ TEST(FixedPointBounds, ScharrStepFromBlackToWhiteAtEveryShift) {
 
 // ---- SAD: window 15, 64 disparities -------------------------------------------
 
-static_assert(beeline::sad_max_window * beeline::sad_max_window * 255 < beeline::sad_detail::cost_none,
+static_assert(beeline::sad_max_window_area == 225, "the largest window, square or not");
+static_assert(beeline::sad_max_window_area * 255 < beeline::sad_detail::cost_none,
               "window cost below the no-match marker");
-static_assert(beeline::sad_max_window * beeline::sad_max_window * 128 <= 65535, "texture sum fits uint16");
+static_assert(beeline::sad_max_window_area * 128 <= 65535, "texture sum fits uint16");
+static_assert(beeline::sad_max_window_rows * 255 <= 65535, "column sum fits uint16");
 static_assert(57375L * 1100L <= 2147483647L, "uniqueness product fits a 32-bit long");
 static_assert(63 * 16 + 8 <= 32767, "largest Q4 disparity fits int16");
 
@@ -180,25 +182,25 @@ TEST(FixedPointBounds, SubpixelFitAtTheCostExtremes) {
 }
 
 struct SadRef {
-  int window, n, texture, uniq;
+  int window, n, texture, uniq, cols = 0;  // cols 0: square
 };
 
 // Forward disparities (no bidirectional check), brute force in double.
 std::vector<int> sad_reference(const std::vector<std::uint8_t>& f, const std::vector<std::uint8_t>& b, int w, int h,
                                const SadRef& p, double* max_cost) {
   std::vector<int> out(static_cast<std::size_t>(w * h), beeline::disparity_border);
-  const int r = p.window / 2;
+  const int r = p.window / 2, rc = (p.cols ? p.cols : p.window) / 2;
   for (int k = r; k <= h - 1 - r; ++k)
-    for (int c = r; c <= w - 1 - r; ++c) {
+    for (int c = rc; c <= w - 1 - rc; ++c) {
       const int nd = std::min(p.n, h - r - k);
       std::vector<double> cost(static_cast<std::size_t>(nd));
       double tex = 0;
       for (int i = -r; i <= r; ++i)
-        for (int j = -r; j <= r; ++j) tex += std::fabs(f[static_cast<std::size_t>((k + i) * w + c + j)] - 128.0);
+        for (int j = -rc; j <= rc; ++j) tex += std::fabs(f[static_cast<std::size_t>((k + i) * w + c + j)] - 128.0);
       for (int d = 0; d < nd; ++d) {
         double s = 0;
         for (int i = -r; i <= r; ++i)
-          for (int j = -r; j <= r; ++j)
+          for (int j = -rc; j <= rc; ++j)
             s += std::fabs(static_cast<double>(f[static_cast<std::size_t>((k + i) * w + c + j)]) -
                            b[static_cast<std::size_t>((k + i + d) * w + c + j)]);
         cost[static_cast<std::size_t>(d)] = s;
@@ -235,6 +237,7 @@ void sad_worst_case(const std::vector<std::uint8_t>& f, const std::vector<std::u
   static auto m = std::make_unique<beeline::SadMatcher<40, 64, Backend>>();
   beeline::MatchParams mp;
   mp.window = p.window;
+  mp.window_cols = p.cols;
   mp.num_disparities = p.n;
   mp.lr_check = false;
   mp.texture_threshold = p.texture;
@@ -247,7 +250,7 @@ void sad_worst_case(const std::vector<std::uint8_t>& f, const std::vector<std::u
   EXPECT_EQ(max_cost, expect_max_cost);
   int mismatches = 0;
   for (std::size_t i = 0; i < out.size(); ++i) mismatches += out[i] != ref[i];
-  EXPECT_EQ(mismatches, 0) << "window " << p.window << " D " << p.n << " texture " << p.texture << " uniq " << p.uniq;
+  EXPECT_EQ(mismatches, 0) << "window " << p.window << "x" << p.cols << " D " << p.n << " texture " << p.texture << " uniq " << p.uniq;
 }
 
 template <typename Backend>
@@ -263,6 +266,11 @@ void sad_worst_cases() {
   sad_worst_case<Backend>(black, white, w, h, {15, 64, 28800, 0}, max_cost);
   sad_worst_case<Backend>(black, white, w, h, {15, 64, 28801, 0}, max_cost);
   sad_worst_case<Backend>(black, white, w, h, {15, 64, 0, 1000}, max_cost);
+  // The tallest windows: 31 x 7 (the largest column sums, 31 * 255) and 25 x 9 (225 pixels).
+  sad_worst_case<Backend>(black, white, w, h, {31, 64, 0, 0, 7}, 217.0 * 255.0);
+  sad_worst_case<Backend>(white, black, w, h, {31, 64, 0, 1000, 7}, 217.0 * 255.0);
+  sad_worst_case<Backend>(black, white, w, h, {25, 64, 28800, 0, 9}, max_cost);
+  sad_worst_case<Backend>(black, white, w, h, {25, 64, 28801, 0, 9}, max_cost);
   // Binary 0 / 255 texture, the rear shifted by 37 rows: costs near the
   // maximum everywhere except at the match.
   std::mt19937 rng(7);

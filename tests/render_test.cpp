@@ -41,8 +41,10 @@ using beeline_test::Table;
 using Matcher = SadMatcher<256, 32>;
 
 // Remapped front/rear -> Scharr along the rows -> SAD, bidirectional.
+// window x window_cols (0: square).
 std::vector<disparity_q4> match_pair(const std::vector<std::uint8_t>& front, const std::vector<std::uint8_t>& rear,
-                                     int w, int h, int disparities, int window, int shift, bool lr_average = false) {
+                                     int w, int h, int disparities, int window, int shift, bool lr_average = false,
+                                     int window_cols = 0) {
   std::vector<std::uint8_t> ff(front.size()), fr(rear.size());
   EXPECT_EQ(scharr_u8({front.data(), w, h}, {ff.data(), w, h}, Axis::y, shift), Status::ok);
   EXPECT_EQ(scharr_u8({rear.data(), w, h}, {fr.data(), w, h}, Axis::y, shift), Status::ok);
@@ -52,6 +54,7 @@ std::vector<disparity_q4> match_pair(const std::vector<std::uint8_t>& front, con
   mp.num_disparities = disparities;
   mp.lr_check = true;
   mp.lr_average = lr_average;
+  mp.window_cols = window_cols;
   EXPECT_EQ(m->configure(mp, w, h), Status::ok);
   std::vector<disparity_q4> d(front.size());
   EXPECT_EQ(m->match({ff.data(), w, h}, {fr.data(), w, h}, {d.data(), w, h}), Status::ok);
@@ -297,8 +300,9 @@ TEST(Render, ArenaEndToEndRadialAccuracy) {
               f.max_abs_pct, f.sigma_m, f.mean_m, f.disp_rms_px, f.disp_mean_px, ms(t1 - t0).count(),
               ms(t2 - t1).count());
   // Measured: density 94.2 %, mean 0.91 %, max 6.2 %, sigma 0.012 m,
-  // disparity rms 0.112 px. The goal (mean <= 0.6 %) is not reached:
-  // the asserts hold what is reached, with a small margin.
+  // disparity rms 0.112 px. The square 9 x 9 window does not reach the
+  // issue's goal (mean <= 0.6 %; the tall windows below do): the asserts
+  // hold what is reached, with a small margin.
   EXPECT_GT(f.density(), 0.92);
   EXPECT_LT(f.mean_abs_pct, 1.0);
   EXPECT_LT(f.max_abs_pct, 8.0);
@@ -320,6 +324,45 @@ TEST(Render, ArenaEndToEndRadialAccuracy) {
   EXPECT_LT(fa.mean_abs_pct, f.mean_abs_pct - 0.08);
   EXPECT_LT(fa.disp_rms_px, 0.105);
   EXPECT_LT(std::fabs(fa.disp_mean_px), 0.02);
+
+  // Tall, narrow windows (MatchParams::window_cols). Along a remapped column
+  // the arena's radial distance is constant, but across the columns it
+  // changes with the viewing angle: on the floor, D = K cos(psi) / h changes
+  // by about 1 px over 9 columns at 30 degrees. A 9-wide window averages
+  // those disparities with the texture's weights; 5 columns and 21 rows keep
+  // as much texture (105 pixels) with less of that spread. The rows lost at
+  // the top and bottom borders (10 instead of 4 each) leave fewer candidates.
+  // Measured (21 x 5): density 92.9 %, mean 0.48 %, max 7.6 %, sigma 0.0064 m,
+  // disparity rms 0.060 px; with lr_average 0.43 % and 0.051 px.
+  std::printf("arena window shapes (rows x cols, lr_average): density, |radial error| mean, max, sigma, "
+              "disparity rms, candidates\n");
+  struct Shape {
+    int rows, cols;
+  };
+  for (const Shape sh : {Shape{9, 9}, Shape{15, 7}, Shape{17, 7}, Shape{21, 7}, Shape{21, 5}, Shape{25, 5}})
+    for (const bool avg : {false, true}) {
+      const RangeFigures g = range_figures(
+          match_pair(fr, rr, p.width, p.height, 16, sh.rows, scharr_default_shift, avg, sh.cols), t, table);
+      std::printf("  %2d x %2d %-3s: %.1f %%, %.2f %%, %.2f %%, %.4f m, %.3f px, %zu\n", sh.rows, sh.cols,
+                  avg ? "avg" : "", 100.0 * g.density(), g.mean_abs_pct, g.max_abs_pct, g.sigma_m, g.disp_rms_px,
+                  g.candidates);
+    }
+  const RangeFigures tall = range_figures(match_pair(fr, rr, p.width, p.height, 16, 21, scharr_default_shift, false, 5),
+                                          t, table);
+  const RangeFigures tall_avg =
+      range_figures(match_pair(fr, rr, p.width, p.height, 16, 21, scharr_default_shift, true, 5), t, table);
+  // The goal, mean <= 0.6 %, and the chapter's sigma (0.035 m).
+  for (const RangeFigures* g : {&tall, &tall_avg}) {
+    EXPECT_GT(g->density(), 0.91);
+    EXPECT_GT(g->candidates, 13000u);
+    EXPECT_LT(g->mean_abs_pct, 0.6);
+    EXPECT_LT(g->max_abs_pct, 9.0);
+    EXPECT_LT(g->sigma_m, 0.0075);
+    EXPECT_LT(g->disp_rms_px, 0.07);
+    EXPECT_LT(std::fabs(g->disp_mean_px), 0.01);
+  }
+  EXPECT_LT(tall.mean_abs_pct, f.mean_abs_pct - 0.3);  // the shape, not chance
+  EXPECT_LT(tall_avg.mean_abs_pct, tall.mean_abs_pct);
 }
 
 }  // namespace

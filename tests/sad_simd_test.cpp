@@ -96,10 +96,11 @@ struct Case {
   Kind kind;
 };
 
-Case random_case(std::mt19937& rng, int w, int window, int num_disp, int i) {
+Case random_case(std::mt19937& rng, int w, int window, int num_disp, int i, int window_cols = 0) {
   Case c{};
   c.w = w;
   c.p.window = window;
+  c.p.window_cols = window_cols;
   const int min_h = std::max(window, num_disp + 1);
   c.h = std::uniform_int_distribution<int>(min_h, std::max(min_h, 100))(rng);
   c.p.num_disparities = num_disp;
@@ -107,7 +108,7 @@ Case random_case(std::mt19937& rng, int w, int window, int num_disp, int i) {
   c.p.lr_tolerance_q4 = std::uniform_int_distribution<int>(0, 24)(rng);
   c.p.lr_average = i % 2 == 0;
   c.p.uniqueness_percent = i % 3 == 0 ? std::uniform_int_distribution<int>(1, 30)(rng) : 0;
-  c.p.texture_threshold = i % 5 == 1 ? std::uniform_int_distribution<int>(1, 60 * window * window)(rng) : 0;
+  c.p.texture_threshold = i % 5 == 1 ? std::uniform_int_distribution<int>(1, 60 * window * c.p.cols())(rng) : 0;
   const Kind kinds[] = {Kind::noisy_shift, Kind::noisy_shift, Kind::quantised, Kind::binary_inverted, Kind::noisy_shift,
                         Kind::quantised, Kind::constant};
   c.kind = kinds[i % 7];
@@ -128,7 +129,7 @@ void expect_same_as_scalar(const std::vector<Case>& cases, std::mt19937& rng) {
     for (std::size_t j = 0; j < want.size(); ++j) {
       ASSERT_EQ(got[j], want[j]) << beeline::to_string(Backend::target) << " case " << i << " pixel ("
                                  << j % static_cast<std::size_t>(c.w) << ", " << j / static_cast<std::size_t>(c.w)
-                                 << ") w=" << c.w << " h=" << c.h << " window=" << c.p.window
+                                 << ") w=" << c.w << " h=" << c.h << " window=" << c.p.window << "x" << c.p.cols()
                                  << " D=" << c.p.num_disparities << " lr=" << c.p.lr_check
                                  << " uniq=" << c.p.uniqueness_percent << " tex=" << c.p.texture_threshold
                                  << " kind=" << static_cast<int>(c.kind);
@@ -155,6 +156,22 @@ std::vector<Case> windows_by_widths(std::mt19937& rng) {
   return cases;
 }
 
+// Every rectangular window (rows 3..31, columns 3..15, at most 225 pixels),
+// each at its narrowest width, an odd width and the widest.
+std::vector<Case> rectangular_windows(std::mt19937& rng) {
+  std::vector<Case> cases;
+  int i = 0;
+  for (int cols = 3; cols <= beeline::sad_max_window; cols += 2)
+    for (int rows = 3; rows <= beeline::sad_max_window_rows && rows * cols <= beeline::sad_max_window_area; rows += 2) {
+      if (rows == cols) continue;  // square: windows x widths
+      for (int w : {cols, cols + 2 * (rows % 7) + 1, max_w}) {
+        const int nd = std::uniform_int_distribution<int>(1, 40)(rng);
+        cases.push_back(random_case(rng, w, rows, nd, i++, cols));
+      }
+    }
+  return cases;
+}
+
 // Every disparity range 1..64, at a wide and a few odd widths.
 std::vector<Case> disparity_ranges(std::mt19937& rng) {
   std::vector<Case> cases;
@@ -177,6 +194,10 @@ void check_backend() {
   {
     SCOPED_TRACE("disparity ranges");
     expect_same_as_scalar<Backend>(disparity_ranges(rng), rng);
+  }
+  {
+    SCOPED_TRACE("rectangular windows");
+    expect_same_as_scalar<Backend>(rectangular_windows(rng), rng);
   }
 }
 

@@ -32,12 +32,13 @@ struct Gray {
   ImageView<const std::uint8_t> view() const { return {px.data(), w, h}; }
 };
 
-// Front-referenced window cost; -1 where the rear window leaves the image.
-int window_cost(const Gray& f, const Gray& b, int c, int k, int d, int r) {
+// Front-referenced window cost, rows k - r .. k + r and columns c - rc ..
+// c + rc; -1 where the rear window leaves the image.
+int window_cost(const Gray& f, const Gray& b, int c, int k, int d, int r, int rc) {
   if (k + r + d > f.h - 1) return -1;
   int s = 0;
   for (int i = -r; i <= r; ++i)
-    for (int j = -r; j <= r; ++j) s += std::abs(f.at(c + j, k + i) - b.at(c + j, k + i + d));
+    for (int j = -rc; j <= rc; ++j) s += std::abs(f.at(c + j, k + i) - b.at(c + j, k + i + d));
   return s;
 }
 
@@ -50,15 +51,17 @@ int round_q4(double cm, double c0, double cp) {
 // The whole reference matcher: returns the Q4 disparity map with the same
 // invalid codes.
 std::vector<int> reference_match(const Gray& f, const Gray& b, const MatchParams& p) {
-  const int w = f.w, h = f.h, r = p.window / 2, n = p.num_disparities;
+  const int w = f.w, h = f.h, n = p.num_disparities;
+  const int r = p.window / 2;                                        // rows
+  const int rc = (p.window_cols == 0 ? p.window : p.window_cols) / 2;  // columns
   std::vector<int> out(static_cast<std::size_t>(w * h), beeline::disparity_border);
   auto idx = [w](int c, int k) { return static_cast<std::size_t>(k * w + c); };
   // Forward.
   for (int k = r; k <= h - 1 - r; ++k) {
-    for (int c = r; c <= w - 1 - r; ++c) {
+    for (int c = rc; c <= w - 1 - rc; ++c) {
       std::vector<int> cost;
       for (int d = 0; d < n; ++d) {
-        const int v = window_cost(f, b, c, k, d, r);
+        const int v = window_cost(f, b, c, k, d, r, rc);
         if (v < 0) break;
         cost.push_back(v);
       }
@@ -71,7 +74,7 @@ std::vector<int> reference_match(const Gray& f, const Gray& b, const MatchParams
       if (p.texture_threshold > 0) {
         int t = 0;
         for (int i = -r; i <= r; ++i)
-          for (int j = -r; j <= r; ++j) t += std::abs(f.at(c + j, k + i) - 128);
+          for (int j = -rc; j <= rc; ++j) t += std::abs(f.at(c + j, k + i) - 128);
         if (t < p.texture_threshold) {
           out[idx(c, k)] = beeline::disparity_no_texture;
           continue;
@@ -97,9 +100,9 @@ std::vector<int> reference_match(const Gray& f, const Gray& b, const MatchParams
   // Reverse: rear pixel (c, k') against front pixels (c, k' - d).
   std::vector<int> rear(static_cast<std::size_t>(w * h), -1);
   for (int kr = r; kr <= h - 1 - r; ++kr) {
-    for (int c = r; c <= w - 1 - r; ++c) {
+    for (int c = rc; c <= w - 1 - rc; ++c) {
       std::vector<int> cost;
-      for (int d = 0; d < n && kr - d >= r; ++d) cost.push_back(window_cost(f, b, c, kr - d, d, r));
+      for (int d = 0; d < n && kr - d >= r; ++d) cost.push_back(window_cost(f, b, c, kr - d, d, r, rc));
       const int nd = static_cast<int>(cost.size());
       int best = 0;
       for (int d = 1; d < nd; ++d)
@@ -173,14 +176,18 @@ TEST(SadMatcher, MatchesBruteForceReferenceOnRandomPairs) {
   for (int trial = 0; trial < 60; ++trial) {
     MatchParams p;
     p.window = 3 + 2 * std::uniform_int_distribution<int>(0, 6)(rng);
-    const int w = std::uniform_int_distribution<int>(p.window, 70)(rng);
+    if (trial % 3 == 1) {  // a rectangular window: up to 31 rows, 3..15 columns, at most 225 pixels
+      p.window_cols = 3 + 2 * std::uniform_int_distribution<int>(0, 6)(rng);
+      p.window = 3 + 2 * std::uniform_int_distribution<int>(0, (225 / p.window_cols - 3) / 2 < 14 ? (225 / p.window_cols - 3) / 2 : 14)(rng);
+    }
+    const int w = std::uniform_int_distribution<int>(p.cols(), 70)(rng);
     const int h = std::uniform_int_distribution<int>(p.window + 2, 90)(rng);
     p.num_disparities = std::uniform_int_distribution<int>(1, std::min(40, h - 1))(rng);
     p.lr_check = trial % 4 != 0;
     p.lr_tolerance_q4 = std::uniform_int_distribution<int>(0, 24)(rng);
     p.lr_average = p.lr_check && trial % 2 == 1;
     p.uniqueness_percent = trial % 3 == 0 ? std::uniform_int_distribution<int>(1, 30)(rng) : 0;
-    p.texture_threshold = trial % 5 == 0 ? std::uniform_int_distribution<int>(1, 60 * p.window * p.window)(rng) : 0;
+    p.texture_threshold = trial % 5 == 0 ? std::uniform_int_distribution<int>(1, 60 * p.window * p.cols())(rng) : 0;
     Gray f(w, h), b(w, h);
     // Low noise or smooth images make ties and flat minima, which the fit must handle.
     make_pair(rng, w, h, p.num_disparities - 1, trial % 2 ? 8 : 40, f, b);
@@ -193,7 +200,7 @@ TEST(SadMatcher, MatchesBruteForceReferenceOnRandomPairs) {
     for (std::size_t i = 0; i < got.size(); ++i) {
       ASSERT_EQ(got[i], want[i]) << "trial " << trial << " pixel (" << i % static_cast<std::size_t>(w) << ", "
                                  << i / static_cast<std::size_t>(w) << ") w=" << w << " h=" << h
-                                 << " window=" << p.window << " D=" << p.num_disparities;
+                                 << " window=" << p.window << "x" << p.cols() << " D=" << p.num_disparities;
       valid += want[i] >= 0;
     }
     compared += static_cast<int>(got.size());
@@ -327,6 +334,24 @@ TEST(SadMatcher, RejectsBadConfiguration) {
   p.window = 15;
   EXPECT_EQ(m->configure(p, 14, 50), Status::window_too_large);
   EXPECT_EQ(m->configure(p, 50, 14), Status::window_too_large);
+  // Rectangular windows: rows 3..31, columns 3..15, at most 225 pixels.
+  p.window = 31;
+  p.window_cols = 7;
+  EXPECT_EQ(m->configure(p, 50, 50), Status::ok);
+  EXPECT_EQ(m->configure(p, 6, 50), Status::window_too_large);   // 7 columns
+  EXPECT_EQ(m->configure(p, 50, 30), Status::window_too_large);  // 31 rows
+  EXPECT_EQ(m->configure(p, 7, 31), Status::ok);
+  p.window_cols = 9;  // 279 pixels
+  EXPECT_EQ(m->configure(p, 50, 50), Status::bad_window);
+  p.window = 33;
+  p.window_cols = 3;
+  EXPECT_EQ(m->configure(p, 50, 50), Status::bad_window);
+  p.window = 9;
+  for (int bad : {-1, 1, 2, 4, 17})
+    EXPECT_EQ((p.window_cols = bad, m->configure(p, 50, 50)), Status::bad_window) << bad;
+  p.window = 17;
+  p.window_cols = 0;  // square 17 x 17: 289 pixels
+  EXPECT_EQ(m->configure(p, 50, 50), Status::bad_window);
   p = MatchParams{};
   p.num_disparities = 0;
   EXPECT_EQ(m->configure(p, 50, 50), Status::bad_disparity_range);

@@ -75,6 +75,7 @@ struct MatchOptions {
   std::string axis = "y";
   int disparities = 16;
   int window = 9;
+  int window_cols = 0;
   double lr_tolerance = 1.0;  // px
   bool no_lr_check = false;
   int uniqueness = 0;
@@ -93,7 +94,12 @@ void add_match(CLI::App& app, MatchOptions& o) {
                 "x: Middlebury, left column x matches right column x - d")
       ->capture_default_str();
   m->add_option("--disparities", o.disparities, "Disparity range: d in [0, N), 1..64")->capture_default_str();
-  m->add_option("--window", o.window, "SAD window side, odd, 3..15")->capture_default_str();
+  m->add_option("--window", o.window,
+                "SAD window along the search (rows for axis y), odd, 3..31; square unless --window-cols")
+      ->capture_default_str();
+  m->add_option("--window-cols", o.window_cols,
+                "SAD window across the search, odd, 3..15, at most 225 pixels in all; 0: square")
+      ->capture_default_str();
   auto* tol = m->add_option("--lr-tolerance", o.lr_tolerance, "Bidirectional check tolerance, px")
                   ->capture_default_str();
   m->add_flag("--no-lr-check", o.no_lr_check, "Skip the bidirectional check")->excludes(tol);
@@ -112,8 +118,14 @@ int check_match_options(const MatchOptions& o, beeline::Axis& axis, beeline::Mat
   using beeline::Status;
   using beeline::to_string;
   if (!parse_axis(o.axis, axis)) return fail("--axis " + o.axis + ": must be x or y");
-  if (o.window < 3 || o.window > beeline::sad_max_window || o.window % 2 == 0)
-    return fail("--window " + std::to_string(o.window) + ": " + to_string(Status::bad_window) + " (15)");
+  if (o.window < 3 || o.window > beeline::sad_max_window_rows || o.window % 2 == 0)
+    return fail("--window " + std::to_string(o.window) + ": " + to_string(Status::bad_window));
+  if (o.window_cols != 0 && (o.window_cols < 3 || o.window_cols > beeline::sad_max_window || o.window_cols % 2 == 0))
+    return fail("--window-cols " + std::to_string(o.window_cols) + ": " + to_string(Status::bad_window) +
+                " (or 0: square)");
+  if (o.window * (o.window_cols ? o.window_cols : o.window) > beeline::sad_max_window_area)
+    return fail("--window " + std::to_string(o.window) + " x --window-cols " +
+                std::to_string(o.window_cols ? o.window_cols : o.window) + ": " + to_string(Status::bad_window));
   if (o.disparities < 1 || o.disparities > Matcher::max_disparities)
     return fail("--disparities " + std::to_string(o.disparities) + ": " + to_string(Status::bad_disparity_range) +
                 " (1 to 64)");
@@ -126,6 +138,7 @@ int check_match_options(const MatchOptions& o, beeline::Axis& axis, beeline::Mat
     return fail("--texture " + std::to_string(o.texture) + ": " + to_string(Status::bad_parameter) +
                 " (0 to 65535)");
   p.window = o.window;
+  p.window_cols = o.window_cols;
   p.num_disparities = o.disparities;
   p.lr_check = !o.no_lr_check;
   p.lr_tolerance_q4 = static_cast<int>(std::lround(o.lr_tolerance * beeline::disparity_one));
@@ -239,8 +252,8 @@ int run_match(const MatchOptions& o) {
 
   if (int rc = write_outputs(outputs)) return rc;
   auto ms_of = [](clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
-  std::printf("beeline match: %dx%d axis %s, d 0..%d, window %d: valid %.1f %%, match %.2f ms (prefilter and layout %.2f ms)%s\n",
-              w, h, o.axis.c_str(), o.disparities - 1, o.window,
+  std::printf("beeline match: %dx%d axis %s, d 0..%d, window %dx%d: valid %.1f %%, match %.2f ms (prefilter and layout %.2f ms)%s\n",
+              w, h, o.axis.c_str(), o.disparities - 1, o.window, o.window_cols ? o.window_cols : o.window,
               100.0 * static_cast<double>(valid) / static_cast<double>(out.size()), ms_of(t3 - t2), ms_of(t1 - t0),
               truth_summary.c_str());
   return 0;

@@ -47,6 +47,9 @@ cli_run(match_y 0 ARGS match ${_w}/y/front.png ${_w}/y/rear.png -o ${_w}/y/dispa
         STDOUT_LINES 1 STDERR_LINES 0 MAX_RMS 0.15 REQUIRES cli_pair_y SETUP cli_match_y)
 add_test(NAME cli_disparity_y COMMAND beeline_pfm_check disparity ${_w}/y/disparity.pfm 120 160 3.3 0.1 0.7)
 set_tests_properties(cli_disparity_y PROPERTIES FIXTURES_REQUIRED cli_match_y)
+# A tall, narrow window (rows along the search, columns across it).
+cli_run(match_y_tall 0 ARGS match ${_w}/y/front.png ${_w}/y/rear.png -o ${_w}/y/tall.pfm --window 21 --window-cols 5
+        --truth ${_w}/y/truth.pfm STDOUT_LINES 1 STDERR_LINES 0 MAX_RMS 0.15 REQUIRES cli_pair_y)
 cli_run(match_y_raw 0 ARGS match ${_w}/y/front.png ${_w}/y/rear.png -o ${_w}/y/raw.pfm --no-prefilter --no-lr-check
         --truth ${_w}/y/truth.pfm STDOUT_LINES 1 MAX_RMS 0.3 REQUIRES cli_pair_y)
 
@@ -91,6 +94,13 @@ cli_bad(prefilter_shift match ${_f} ${_r} -o ${_bad} --prefilter-shift 9)
 cli_bad(window_small match ${_f} ${_r} -o ${_bad} --window 1)
 cli_bad(window_large match ${_f} ${_r} -o ${_bad} --window 17)
 cli_bad(window_text match ${_f} ${_r} -o ${_bad} --window nine)
+cli_bad(window_rows_large match ${_f} ${_r} -o ${_bad} --window 33 --window-cols 3)
+cli_bad(window_cols_even match ${_f} ${_r} -o ${_bad} --window 9 --window-cols 4)
+cli_bad(window_cols_large match ${_f} ${_r} -o ${_bad} --window 9 --window-cols 17)
+cli_bad(window_area match ${_f} ${_r} -o ${_bad} --window 31 --window-cols 9)
+# Transposed (axis x), the small pair is 12 wide: no room for 15 columns.
+cli_bad(window_cols_vs_image match ${_w}/small/front.png ${_w}/small/rear.png -o ${_bad} --window 3 --window-cols 15
+        --axis x --disparities 2)
 cli_bad(window_vs_image match ${_w}/small/front.png ${_w}/small/rear.png -o ${_bad} --window 13 --disparities 2)
 cli_bad(disparities_zero match ${_f} ${_r} -o ${_bad} --disparities 0)
 cli_bad(disparities_large match ${_f} ${_r} -o ${_bad} --disparities 65)

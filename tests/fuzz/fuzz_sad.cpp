@@ -78,19 +78,27 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   if (pattern == 2)
     for (auto& v : front) v = 0;
+  // The window's shape, read last so that older corpus inputs (which run out
+  // before it: 0) keep their square windows: columns 0..31 (0: square, the
+  // rest mostly illegal), and 14 more rows (15..31 from 1..17).
+  const int shape = in.ConsumeIntegralInRange(0, 63);
+  p.window_cols = shape & 31;
+  if (shape & 32) p.window += 14;
   const beeline::ImageView<const std::uint8_t> fv(front.data(), w, h, fs), rv(rear.data(), w, h, rs);
 
   std::vector<std::int16_t> out;
   const Status s = run<be::Scalar>(p, w, h, fv, rv, out, os);
   // The configuration rules, restated.
-  const bool legal = w <= max_w && p.window >= 3 && p.window <= 15 && p.window % 2 == 1 && p.window <= w &&
-                     p.window <= h && p.num_disparities >= 1 && p.num_disparities <= max_d &&
+  const int cols = p.window_cols == 0 ? p.window : p.window_cols;
+  const bool legal = w <= max_w && p.window >= 3 && p.window <= 31 && p.window % 2 == 1 &&
+                     (p.window_cols == 0 || (p.window_cols >= 3 && p.window_cols <= 15 && p.window_cols % 2 == 1)) &&
+                     p.window * cols <= 225 && cols <= w && p.window <= h && p.num_disparities >= 1 && p.num_disparities <= max_d &&
                      p.num_disparities < h && p.lr_tolerance_q4 >= 0 && p.uniqueness_percent >= 0 &&
                      p.uniqueness_percent <= 1000 && p.texture_threshold >= 0 && p.texture_threshold <= 65535;
   BEELINE_FUZZ_CHECK((s == Status::ok) == legal);
   if (s != Status::ok) return 0;
 
-  const int n = p.num_disparities, r = p.window / 2;
+  const int n = p.num_disparities, r = p.window / 2, rc = cols / 2;
   for (int k = 0; k < h; ++k) {
     for (int c = 0; c < w; ++c) {
       const int v = out[static_cast<std::size_t>(k) * os + c];
@@ -98,7 +106,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         BEELINE_FUZZ_CHECK(v >= -4);
         continue;
       }
-      BEELINE_FUZZ_CHECK(k >= r && k <= h - 1 - r && c >= r && c <= w - 1 - r);
+      BEELINE_FUZZ_CHECK(k >= r && k <= h - 1 - r && c >= rc && c <= w - 1 - rc);
       BEELINE_FUZZ_CHECK(v <= (n - 1) * beeline::disparity_one);
       const int nd = (h - r - k) < n ? (h - r - k) : n;
       // The integer winner: the brute-force argmin (lowest d on ties).
@@ -107,7 +115,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (int d = 0; d < nd; ++d) {
         long cost = 0;
         for (int i = -r; i <= r; ++i)
-          for (int j = -r; j <= r; ++j)
+          for (int j = -rc; j <= rc; ++j)
             cost += std::abs(int(front[(k + i) * std::size_t(fs) + c + j]) - int(rear[(k + i + d) * std::size_t(rs) + c + j]));
         BEELINE_FUZZ_CHECK(cost <= 225L * 255);
         if (best_cost < 0 || cost < best_cost) best_cost = cost, best = d;

@@ -35,7 +35,7 @@ constexpr const char* to_string(Status s) noexcept {
     case Status::size_mismatch: return "image sizes do not match";
     case Status::stride_too_small: return "row stride smaller than width";
     case Status::too_large: return "size exceeds compile-time capacity";
-    case Status::bad_window: return "window must be odd, from 3 to the maximum";
+    case Status::bad_window: return "window sides must be odd, rows 3 to 31, columns 3 to 15, 225 pixels at most";
     case Status::window_too_large: return "window larger than the image";
     case Status::bad_disparity_range: return "disparity range empty, too large or not smaller than the image extent";
     case Status::bad_parameter: return "parameter out of range";

@@ -84,7 +84,8 @@ struct StereoResult {
 // The rear camera's correction rotation is R_cam1_cam0 (T_cn_cnm1's rotation
 // part; the identity for a perfect rig), the baseline the length of
 // t_cam1_cam0. Only the fields rig.md names are stored: remap cols, rows,
-// psi_min_deg, psi_max_deg, r_max and matcher disparities, window; the other
+// psi_min_deg, psi_max_deg, r_max and matcher disparities, window, plus
+// beeline's optional matcher window_cols (written only when set); the other
 // RemapParams / MatchParams fields keep their defaults on reading and are not
 // written.
 struct Rig {
@@ -793,9 +794,11 @@ inline std::string parse_beeline(const YAML::Node& b, Rig& rig) {
   }
   if (const YAML::Node m = b["matcher"]) {
     if (!m.IsMap()) return "beeline.matcher: need a mapping";
-    if (std::string e = unknown_key(m, "beeline.matcher", {"disparities", "window"}); !e.empty()) return e;
+    if (std::string e = unknown_key(m, "beeline.matcher", {"disparities", "window", "window_cols"}); !e.empty())
+      return e;
     for (std::string e : {get_int(m, "disparities", "beeline.matcher.disparities", rig.match.num_disparities),
-                          get_int(m, "window", "beeline.matcher.window", rig.match.window)}) {
+                          get_int(m, "window", "beeline.matcher.window", rig.match.window),
+                          get_int(m, "window_cols", "beeline.matcher.window_cols", rig.match.window_cols)}) {
       if (!e.empty()) return e;
     }
   }
@@ -1023,9 +1026,15 @@ inline std::string check_rig(const Rig& rig) {
   if (!(std::isfinite(p.r_max) && p.r_max > 0))
     return "beeline.remap.r_max: " + format_number_for_message(p.r_max) + " must be positive";
   const MatchParams& m = rig.match;
-  if (m.window < 3 || m.window > sad_max_window || m.window % 2 == 0)
+  if (m.window < 3 || m.window > sad_max_window_rows || m.window % 2 == 0)
     return "beeline.matcher.window: " + std::to_string(m.window) + " must be odd, 3 to " +
-           std::to_string(sad_max_window);
+           std::to_string(sad_max_window_rows);
+  if (m.window_cols != 0 && (m.window_cols < 3 || m.window_cols > sad_max_window || m.window_cols % 2 == 0))
+    return "beeline.matcher.window_cols: " + std::to_string(m.window_cols) + " must be odd, 3 to " +
+           std::to_string(sad_max_window) + " (or 0: square)";
+  if (m.rows() * m.cols() > sad_max_window_area)
+    return "beeline.matcher.window: " + std::to_string(m.rows()) + " rows x " + std::to_string(m.cols()) +
+           " columns is over " + std::to_string(sad_max_window_area) + " pixels";
   if (m.num_disparities < 1 || m.num_disparities > 64)
     return "beeline.matcher.disparities: " + std::to_string(m.num_disparities) + " is not in 1..64";
   if (m.num_disparities >= p.height)
@@ -1104,6 +1113,7 @@ inline std::string format_rig(const Rig& rig) {
   out += "  matcher:\n";
   out += "    disparities: " + std::to_string(rig.match.num_disparities) + "\n";
   out += "    window: " + std::to_string(rig.match.window) + "\n";
+  if (rig.match.window_cols != 0) out += "    window_cols: " + std::to_string(rig.match.window_cols) + "\n";
   calib_detail::write_indented(out, rig.extra_yaml, "");
   return out;
 }

@@ -44,7 +44,7 @@
 namespace beeline {
 
 struct MatchParams {
-  int window = 9;              // odd, 3..15 (square window)
+  int window = 9;              // odd, 3..31: the window's rows, along the search (square unless window_cols)
   int num_disparities = 16;    // d in [0, num_disparities)
   bool lr_check = true;        // bidirectional check
   int lr_tolerance_q4 = 16;    // largest |forward - reverse| kept, in 1/16 px
@@ -56,17 +56,31 @@ struct MatchParams {
   // windows, so their errors partly cancel: the arena's disparity RMS drops
   // from 0.112 to 0.096 px (README). Off: the forward disparity, as matched.
   bool lr_average = false;
+  // The window's columns, odd, 3..15; 0: window (square). rows x cols is
+  // at most sad_max_window_area. Across the columns the disparity changes
+  // with the viewing angle (on a floor 13 px below the axis, by about 1 px
+  // over 9 columns at 30 degrees), and a wide window averages those
+  // disparities with the texture's weights; a narrow, tall window keeps the
+  // texture without that spread (the arena's mean radial error: 0.91 % at
+  // 9 x 9, 0.48 % at 21 rows x 5 columns; README).
+  int window_cols = 0;
+
+  int rows() const noexcept { return window; }
+  int cols() const noexcept { return window_cols == 0 ? window : window_cols; }
 };
 
-constexpr int sad_max_window = 15;
+constexpr int sad_max_window = 15;       // the largest square window, and the most columns
+constexpr int sad_max_window_rows = 31;  // the most rows of a window
+constexpr int sad_max_window_area = sad_max_window * sad_max_window;
 
 namespace sad_detail {
 
 constexpr std::uint16_t cost_none = 0xFFFF;  // no match possible; real costs are <= 225 * 255 = 57375
-static_assert(sad_max_window * sad_max_window * 255 < cost_none, "window sums must fit 16 bits");
+static_assert(sad_max_window_area * 255 < cost_none, "window sums must fit 16 bits");
+static_assert(sad_max_window_rows * 255 < cost_none, "column sums must fit 16 bits");
 // configure() caps uniqueness_percent at 1000: c0 (100 + p) must fit a 32-bit long (Cortex-M).
 constexpr long sad_max_uniqueness_percent = 1000;
-static_assert(long{sad_max_window * sad_max_window * 255} * (100 + sad_max_uniqueness_percent) <= 2147483647L,
+static_assert(long{sad_max_window_area * 255} * (100 + sad_max_uniqueness_percent) <= 2147483647L,
               "the uniqueness product must fit 32 bits");
 
 inline int absdiff(int a, int b) noexcept { return a > b ? a - b : b - a; }
@@ -159,8 +173,11 @@ class SadMatcher {
     configured_ = false;
     if (width <= 0 || height <= 0) return Status::zero_size;
     if (width > MaxWidth) return Status::too_large;
-    if (p.window < 3 || p.window > sad_max_window || p.window % 2 == 0) return Status::bad_window;
-    if (p.window > width || p.window > height) return Status::window_too_large;
+    if (p.window < 3 || p.window > sad_max_window_rows || p.window % 2 == 0) return Status::bad_window;
+    if (p.window_cols != 0 && (p.window_cols < 3 || p.window_cols > sad_max_window || p.window_cols % 2 == 0))
+      return Status::bad_window;
+    if (p.rows() * p.cols() > sad_max_window_area) return Status::bad_window;
+    if (p.cols() > width || p.rows() > height) return Status::window_too_large;
     if (p.num_disparities < 1 || p.num_disparities > MaxDisparities || p.num_disparities >= height)
       return Status::bad_disparity_range;
     if (p.lr_tolerance_q4 < 0 || p.uniqueness_percent < 0 ||
@@ -229,7 +246,7 @@ class SadMatcher {
   // Column sums over the window rows, V(d, c) = sum_i |F(k+i, c) - R(k+i+d, c)|,
   // computed at the first row and then slid down one row at a time. The valid
   // range nd only shrinks as k grows, so every d < nd was valid at k - 1.
-  // 16-bit lanes throughout: a column sum is at most 15 * 255.
+  // 16-bit lanes throughout: a column sum is at most 31 * 255.
   void update_column_sums(const ImageView<const std::uint8_t>& f, const ImageView<const std::uint8_t>& b, int k,
                           int nd) noexcept {
     const int wi = width_;
@@ -275,7 +292,7 @@ class SadMatcher {
   // column. Border columns and disparities out of range get cost_none.
   void aggregate_row(std::uint16_t* cost, int nd) noexcept {
     const int n = params_.num_disparities;
-    const int r = params_.window / 2;
+    const int r = params_.cols() / 2;  // across the columns
     for (int d = 0; d < n; ++d) {
       std::uint16_t* out = plane(cost, d);
       if (d < nd) {
@@ -324,7 +341,7 @@ class SadMatcher {
   void decide_front_row(std::uint16_t* cost, int nd, disparity_q4* out) noexcept {
     const int wi = width_;
     const int n = params_.num_disparities;
-    const int r = params_.window / 2;
+    const int r = params_.cols() / 2;  // border columns
     const int uniq = params_.uniqueness_percent;
     const std::uint16_t* planes[64];
     for (int d = 0; d < nd; ++d) planes[d] = plane(cost, d);
@@ -414,15 +431,16 @@ class SadMatcher {
   void decide_rear_row(int k) noexcept {
     const int wi = width_;
     const int n = params_.num_disparities;
-    const int r = params_.window / 2;
+    const int r = params_.rows() / 2;
+    const int rc = params_.cols() / 2;  // border columns
     const int dmax = (k - r) < (n - 1) ? (k - r) : (n - 1);
     const std::size_t s0 = slot(k);
     std::int16_t* out = rear_row(k);
-    const int c_start = Backend::decide_rear(dmax, n, r, wi, rear_d_ + s0, rear_minus_ + s0, rear_best_ + s0,
+    const int c_start = Backend::decide_rear(dmax, n, rc, wi, rear_d_ + s0, rear_minus_ + s0, rear_best_ + s0,
                                              rear_plus_ + s0, out, 0);
     for (int c = c_start; c < wi; ++c) {
       const int best = rear_d_[s0 + static_cast<std::size_t>(c)];
-      if (c < r || c > wi - 1 - r || (best == dmax && dmax < n - 1)) {
+      if (c < rc || c > wi - 1 - rc || (best == dmax && dmax < n - 1)) {
         // As for the front: a minimum where the search was cut short is out of reach.
         out[c] = disparity_border;
         continue;
