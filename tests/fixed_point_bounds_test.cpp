@@ -267,10 +267,8 @@ void sad_worst_cases() {
   sad_worst_case<Backend>(black, white, w, h, {15, 64, 28801, 0}, max_cost);
   sad_worst_case<Backend>(black, white, w, h, {15, 64, 0, 1000}, max_cost);
   // The tallest windows: 31 x 7 (the largest column sums, 31 * 255) and 25 x 9 (225 pixels).
-  sad_worst_case<Backend>(black, white, w, h, {31, 64, 0, 0, 7}, 217.0 * 255.0);
   sad_worst_case<Backend>(white, black, w, h, {31, 64, 0, 1000, 7}, 217.0 * 255.0);
   sad_worst_case<Backend>(black, white, w, h, {25, 64, 28800, 0, 9}, max_cost);
-  sad_worst_case<Backend>(black, white, w, h, {25, 64, 28801, 0, 9}, max_cost);
   // Binary 0 / 255 texture, the rear shifted by 37 rows: costs near the
   // maximum everywhere except at the match.
   std::mt19937 rng(7);

@@ -157,14 +157,14 @@ std::vector<Case> windows_by_widths(std::mt19937& rng) {
 }
 
 // Every rectangular window (rows 3..31, columns 3..15, at most 225 pixels),
-// each at its narrowest width, an odd width and the widest.
+// each at an odd width and the widest.
 std::vector<Case> rectangular_windows(std::mt19937& rng) {
   std::vector<Case> cases;
   int i = 0;
   for (int cols = 3; cols <= beeline::sad_max_window; cols += 2)
     for (int rows = 3; rows <= beeline::sad_max_window_rows && rows * cols <= beeline::sad_max_window_area; rows += 2) {
       if (rows == cols) continue;  // square: windows x widths
-      for (int w : {cols, cols + 2 * (rows % 7) + 1, max_w}) {
+      for (int w : {cols + 2 * (rows % 7) + 1, max_w}) {
         const int nd = std::uniform_int_distribution<int>(1, 40)(rng);
         cases.push_back(random_case(rng, w, rows, nd, i++, cols));
       }

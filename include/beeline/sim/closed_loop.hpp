@@ -95,6 +95,7 @@ struct VisionConfig {
   double r_max = 1.5;    // as beeline demo: the ground at 10 m needs it
   int texture_threshold = 400;
   int uniqueness_percent = 0;
+  int window = 9, window_cols = 0;  // MatchParams: rows along the search, columns (0: square)
   double noise_sigma = 2.0;  // grey levels
   int threads = 1;           // rendering threads
   // The plane fit takes the near field only, the rows with r < fit_r_max:
@@ -153,6 +154,8 @@ class VisionSystem {
     MatchParams mp;
     mp.texture_threshold = c.texture_threshold;
     mp.uniqueness_percent = c.uniqueness_percent;
+    mp.window = c.window;
+    mp.window_cols = c.window_cols;
     if (Status s = pipeline_->configure(tables_[0], tables_[1], mp); s != Status::ok) return fail("pipeline", s);
     rays_ = std::make_unique<RayTable<remap_w, remap_h>>();
     RayParams rayp;
