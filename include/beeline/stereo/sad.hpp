@@ -10,8 +10,9 @@
 // each start with one call to the backend, `c = Backend::loop(..., 0, width)`,
 // which does the vector body and returns the column it reached; the scalar
 // loop after it, the specification, finishes the row (all of it for
-// sad_backend::Scalar, whose calls do nothing). The backend is a template
-// parameter, defaulting to the build's target (core/target.hpp): SSE2
+// sad_backend::Scalar, stereo/sad_scalar.hpp, whose calls do nothing). The
+// backend is a template parameter, defaulting to the build's target
+// (core/target.hpp): SSE2
 // (stereo/sad_sse2.hpp), AVX2 (stereo/sad_avx2.hpp), NEON (stereo/sad_neon.hpp),
 // the Cortex-M DSP extension (stereo/sad_dsp.hpp), or Scalar; so
 // SadMatcher<W, D, sad_backend::Scalar> and SadMatcher<W, D, sad_backend::Avx2>
@@ -39,6 +40,7 @@
 #include "beeline/stereo/sad_avx2.hpp"
 #include "beeline/stereo/sad_dsp.hpp"
 #include "beeline/stereo/sad_neon.hpp"
+#include "beeline/stereo/sad_scalar.hpp"
 #include "beeline/stereo/sad_sse2.hpp"
 
 namespace beeline {
@@ -102,32 +104,6 @@ inline int subpixel_q4(int c_minus, int c0, int c_plus) noexcept {
 }  // namespace sad_detail
 
 namespace sad_backend {
-
-// The specification alone: every vector body is empty.
-struct Scalar {
-  static constexpr Target target = Target::scalar;
-  static int accumulate_absdiff(const std::uint8_t*, const std::uint8_t*, std::uint16_t*, int c, int) noexcept {
-    return c;
-  }
-  static int slide_absdiff(const std::uint8_t*, const std::uint8_t*, const std::uint8_t*, const std::uint8_t*,
-                           std::uint16_t*, int c, int) noexcept {
-    return c;
-  }
-  static int box_sum(const std::uint16_t*, std::uint16_t*, int, int c, int) noexcept { return c; }
-  static int argmin(const std::uint16_t* const*, int, std::uint16_t*, std::uint8_t*, int c, int) noexcept { return c; }
-  static int fold(const std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint8_t*,
-                  std::uint8_t*, int, int c, int) noexcept {
-    return c;
-  }
-  static int decide_front(const std::uint16_t* const*, int, int, int, int, const std::uint8_t*, const std::uint16_t*,
-                          const std::uint16_t*, int, disparity_q4*, int c) noexcept {
-    return c;
-  }
-  static int decide_rear(int, int, int, int, const std::uint8_t*, const std::uint16_t*, const std::uint16_t*,
-                         const std::uint16_t*, std::int16_t*, int c) noexcept {
-    return c;
-  }
-};
 
 // The build's backend.
 #if BEELINE_TARGET_AVX2

@@ -26,6 +26,7 @@
 
 #include "beeline/core/fixed_point.hpp"
 #include "beeline/core/target.hpp"
+#include "beeline/stereo/sad_scalar.hpp"
 
 #if BEELINE_HAVE_DSP_BACKEND
 #include <arm_acle.h>
@@ -75,7 +76,8 @@ inline int absdiff_rows(const std::uint8_t* a, const std::uint8_t* b, const std:
 
 }  // namespace dsp_ops
 
-struct Dsp {
+// The winner-take-all, fold and decisions stay Scalar's (empty bodies).
+struct Dsp : Scalar {
   static constexpr Target target = Target::dsp;
 
   // v[c] += |a[c] - b[c]| (b null: 128).
@@ -102,20 +104,6 @@ struct Dsp {
       out[k] = static_cast<std::uint16_t>(s);
     }
     return n;
-  }
-
-  static int argmin(const std::uint16_t* const*, int, std::uint16_t*, std::uint8_t*, int c, int) noexcept { return c; }
-  static int fold(const std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint8_t*,
-                  std::uint8_t*, int, int c, int) noexcept {
-    return c;
-  }
-  static int decide_front(const std::uint16_t* const*, int, int, int, int, const std::uint8_t*, const std::uint16_t*,
-                          const std::uint16_t*, int, disparity_q4*, int c) noexcept {
-    return c;
-  }
-  static int decide_rear(int, int, int, int, const std::uint8_t*, const std::uint16_t*, const std::uint16_t*,
-                         const std::uint16_t*, std::int16_t*, int c) noexcept {
-    return c;
   }
 };
 

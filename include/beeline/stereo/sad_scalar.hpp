@@ -1,0 +1,41 @@
+// The scalar backend of the SAD matcher (stereo/sad.hpp): every vector body
+// is empty, so the scalar loops in sad.hpp, the specification, do all the
+// work. A backend that speeds up only some loops (stereo/sad_dsp.hpp)
+// derives from it and hides the ones it does.
+#pragma once
+
+#include <cstdint>
+
+#include "beeline/core/fixed_point.hpp"
+#include "beeline/core/target.hpp"
+
+namespace beeline {
+namespace sad_backend {
+
+struct Scalar {
+  static constexpr Target target = Target::scalar;
+  static int accumulate_absdiff(const std::uint8_t*, const std::uint8_t*, std::uint16_t*, int c, int) noexcept {
+    return c;
+  }
+  static int slide_absdiff(const std::uint8_t*, const std::uint8_t*, const std::uint8_t*, const std::uint8_t*,
+                           std::uint16_t*, int c, int) noexcept {
+    return c;
+  }
+  static int box_sum(const std::uint16_t*, std::uint16_t*, int, int c, int) noexcept { return c; }
+  static int argmin(const std::uint16_t* const*, int, std::uint16_t*, std::uint8_t*, int c, int) noexcept { return c; }
+  static int fold(const std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint8_t*,
+                  std::uint8_t*, int, int c, int) noexcept {
+    return c;
+  }
+  static int decide_front(const std::uint16_t* const*, int, int, int, int, const std::uint8_t*, const std::uint16_t*,
+                          const std::uint16_t*, int, disparity_q4*, int c) noexcept {
+    return c;
+  }
+  static int decide_rear(int, int, int, int, const std::uint8_t*, const std::uint16_t*, const std::uint16_t*,
+                         const std::uint16_t*, std::int16_t*, int c) noexcept {
+    return c;
+  }
+};
+
+}  // namespace sad_backend
+}  // namespace beeline
