@@ -91,6 +91,44 @@ TEST_F(FuzzRegressionImage, UnreadablePngErrorIsOnePrintableLine) {
   for (char c : img.error) EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20 || c == 0x7f) << img.error;
 }
 
+// fuzz_image_io: a PNG whose first IDAT chunk is empty. stb v2.27 copied it
+// with memcpy into a buffer that was still a null pointer (undefined
+// behaviour, UBSan in the fuzz build). Empty IDAT chunks before the data are
+// now dropped before stb decodes: the image reads as without them.
+TEST_F(FuzzRegressionImage, PngWithEmptyFirstIdatReadsAsWithout) {
+  const int w = 5, h = 3;
+  std::vector<std::uint8_t> px(static_cast<std::size_t>(w * h));
+  for (std::size_t i = 0; i < px.size(); ++i) px[i] = static_cast<std::uint8_t>(17 * i + 3);
+  std::vector<std::uint8_t> png;
+  ASSERT_TRUE(beeline::io::detail::encode_png(px.data(), w, h, 1, w, png));
+  // After the signature (8) and IHDR (4 + 4 + 13 + 4): two empty IDAT chunks (CRC-32 of "IDAT": 0x35AF061E).
+  const std::uint8_t empty_idat[12] = {0, 0, 0, 0, 'I', 'D', 'A', 'T', 0x35, 0xAF, 0x06, 0x1E};
+  std::string bytes(png.begin(), png.begin() + 33);
+  for (int k = 0; k < 2; ++k) bytes.append(reinterpret_cast<const char*>(empty_idat), 12);
+  bytes.append(png.begin() + 33, png.end());
+  ASSERT_EQ(bytes.substr(37, 4), "IDAT");
+  const auto img = beeline::io::load_grey(write_raw("empty_idat.png", bytes));
+  ASSERT_TRUE(img.ok()) << img.error;
+  ASSERT_EQ(img.width, w);
+  ASSERT_EQ(img.height, h);
+  EXPECT_EQ(img.pixels, px);
+  // Only empty IDAT chunks: no data, an error (and no undefined behaviour).
+  std::string none(png.begin(), png.begin() + 33);
+  none.append(reinterpret_cast<const char*>(empty_idat), 12);
+  none.append("\0\0\0\0IEND\xae\x42\x60\x82", 12);
+  EXPECT_FALSE(beeline::io::load_grey(write_raw("no_data.png", none)).ok());
+  // The input the fuzzer found (its corpus copy: regress_png_empty_idat): a clean error.
+  static const unsigned char found[] = {
+      0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48, 0x44, 0x52, 0x00, 0x00,
+      0x20, 0x03, 0x00, 0x00, 0x00, 0x02, 0x08, 0x00, 0x00, 0x00, 0x00, 0xb8, 0x1f, 0x30, 0xc6, 0x00, 0x00, 0x00,
+      0x00, 0x49, 0x44, 0x41, 0x54, 0x78, 0x9c, 0x63, 0x60, 0x68, 0xf8, 0xa3, 0xc0, 0x25, 0x22, 0x07, 0x00, 0x08,
+      0x67, 0x01, 0xbc, 0x9c, 0x67, 0x35, 0xa0, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4e, 0x44, 0xae, 0x42, 0x60,
+      0x82};
+  const auto bad = beeline::io::load_grey(write_raw("found.png", std::string(reinterpret_cast<const char*>(found), sizeof found)));
+  EXPECT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error.find('\n'), std::string::npos) << bad.error;
+}
+
 #endif
 
 // fuzz_plane_fit: a ray table out of its format (set by hand or read from

@@ -167,7 +167,7 @@ add_test(NAME fw.${_fw_cpu}.memory_check_catches
     -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP} -DSIZE=arm-none-eabi-size -DWORK_RAM_LIMIT=524288
     -P ${_fw_src}/check_memory.cmake)
 set_tests_properties(fw.${_fw_cpu}.memory_check_catches PROPERTIES
-  PASS_REGULAR_EXPRESSION "memory rules broken.*symbol _Znwj.*symbol malloc.*new_op.o.*double-precision code in _Z15beeline_fw_mainv")
+  PASS_REGULAR_EXPRESSION "memory rules broken.*symbol _Znwj.*symbol malloc.*new_op.o.*double-precision code in _Z15beeline_fw_mainv.*\\.data [0-9]+ B over 16 KiB")
 
 # The matcher's DSP backend against the scalar code, on the target itself.
 add_executable(beeline_fw_${_fw_cpu}_sad_dsp_check sad_dsp_check.cpp startup.cpp)

@@ -6,7 +6,9 @@
 #    at start-up, in Pid::configure) holds a double-precision FPU instruction
 #    (.f64) or calls a soft-float double helper (__aeabi_d*, __*df3, ...);
 #  - the budgets, per section (arm-none-eabi-size -A): flash <= 2 MiB,
-#    RAM <= 1 MiB, working RAM (without the raw frames) <= WORK_RAM_LIMIT.
+#    RAM <= 1 MiB, working RAM (without the raw frames) <= WORK_RAM_LIMIT,
+#    and .data <= 16 KiB: the library's objects are all zero until configured,
+#    so they belong in .bss (a .data object is stored twice, in flash too).
 #   cmake -DELF=fw.elf -DMAP=fw.map -DNM=nm -DOBJDUMP=objdump -DSIZE=size -DWORK_RAM_LIMIT=n -P check_memory.cmake
 cmake_minimum_required(VERSION 3.25)
 set(bad "")
@@ -68,6 +70,7 @@ endif()
 execute_process(COMMAND ${SIZE} -A ${ELF} OUTPUT_VARIABLE sz)
 string(REPLACE "\n" ";" sz "${sz}")
 set(flash 0)
+set(data 0)
 set(work 0)
 set(frames 0)
 set(report "")
@@ -79,6 +82,7 @@ foreach(line IN LISTS sz)
       math(EXPR flash "${flash} + ${n}")
       string(APPEND report "  ${sec}: ${n} (flash)\n")
     elseif(sec STREQUAL ".data")
+      set(data ${n})
       math(EXPR flash "${flash} + ${n}")
       math(EXPR work "${work} + ${n}")
       string(APPEND report "  ${sec}: ${n} (flash and RAM)\n")
@@ -105,6 +109,9 @@ if(ram GREATER 1048576)
 endif()
 if(work GREATER WORK_RAM_LIMIT)
   string(APPEND bad "  working RAM ${work} B over ${WORK_RAM_LIMIT} B\n")
+endif()
+if(data GREATER 16384)
+  string(APPEND bad "  .data ${data} B over 16 KiB (an object with a nonzero initial value?)\n")
 endif()
 if(NOT bad STREQUAL "")
   message(FATAL_ERROR "memory rules broken in ${ELF}:\n${bad}")

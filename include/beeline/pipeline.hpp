@@ -117,7 +117,9 @@ class Pipeline {
 
   RemapTableView front_table_{};
   RemapTableView rear_table_{};
-  int prefilter_shift_ = scharr_default_shift;
+  // Zero until configure(), like every member here, so that a static
+  // Pipeline is placed in .bss, not .data (see FixedImage).
+  int prefilter_shift_ = 0;
   bool configured_ = false;
   FixedImage<std::uint8_t, width, height> front_, rear_, front_g_, rear_g_;
   FixedImage<disparity_q4, width, height> disparity_;

@@ -47,7 +47,11 @@ constexpr Status check_view(const ImageView<T>& v) noexcept {
 }
 
 // Fixed-capacity image: storage for MaxW x MaxH elements, owned by value
-// (put it in static memory), with a runtime size within that capacity.
+// (put it in static memory), with a runtime size within that capacity (the
+// full capacity until resize()). Every member is zero when default-built (the
+// size is kept as its shortfall from the capacity), so a static image goes
+// to .bss: a nonzero member would put the whole object, pixels included, in
+// .data, whose initial image firmware also carries in flash.
 template <typename T, int MaxW, int MaxH>
 class FixedImage {
   static_assert(MaxW > 0 && MaxH > 0, "capacity must be positive");
@@ -62,19 +66,19 @@ class FixedImage {
   constexpr Status resize(int w, int h) noexcept {
     if (w <= 0 || h <= 0) return Status::zero_size;
     if (w > MaxW || h > MaxH) return Status::too_large;
-    width_ = w;
-    height_ = h;
+    width_short_ = MaxW - w;
+    height_short_ = MaxH - h;
     return Status::ok;
   }
-  constexpr ImageView<T> view() noexcept { return {pixels_, width_, height_, MaxW}; }
-  constexpr ImageView<const T> view() const noexcept { return {pixels_, width_, height_, MaxW}; }
-  constexpr int width() const noexcept { return width_; }
-  constexpr int height() const noexcept { return height_; }
+  constexpr ImageView<T> view() noexcept { return {pixels_, width(), height(), MaxW}; }
+  constexpr ImageView<const T> view() const noexcept { return {pixels_, width(), height(), MaxW}; }
+  constexpr int width() const noexcept { return MaxW - width_short_; }
+  constexpr int height() const noexcept { return MaxH - height_short_; }
 
  private:
   T pixels_[static_cast<std::size_t>(MaxW) * static_cast<std::size_t>(MaxH)] = {};
-  int width_ = MaxW;
-  int height_ = MaxH;
+  int width_short_ = 0;  // MaxW - width
+  int height_short_ = 0;
 };
 
 }  // namespace beeline
