@@ -129,6 +129,41 @@ TEST_F(FuzzRegressionImage, PngWithEmptyFirstIdatReadsAsWithout) {
   EXPECT_EQ(bad.error.find('\n'), std::string::npos) << bad.error;
 }
 
+// fuzz_image_io: a 31-byte run-length TGA declaring 29806 x 12554 pixels
+// (input regress_tga_huge) kept stb's decoder busy past the fuzzer's 10 s.
+// Images of more than max_image_pixels are refused from their header; a
+// small TGA still reads.
+TEST_F(FuzzRegressionImage, ImageBeyondMaxPixelsIsRefusedFromItsHeader) {
+  // An 8-bit grey TGA (type 3, uncompressed, top-left origin): 18-byte header, then the pixels.
+  const auto tga = [](int w, int h, const std::string& pixels) {
+    std::string t(18, '\0');
+    t[2] = 3;
+    t[12] = static_cast<char>(w & 0xFF), t[13] = static_cast<char>(w >> 8);
+    t[14] = static_cast<char>(h & 0xFF), t[15] = static_cast<char>(h >> 8);
+    t[16] = 8;
+    t[17] = 0x20;
+    return t + pixels;
+  };
+  const auto small = beeline::io::load_grey(write_raw("small.tga", tga(3, 2, "abcdef")));
+  ASSERT_TRUE(small.ok()) << small.error;
+  EXPECT_EQ(small.width, 3);
+  EXPECT_EQ(small.height, 2);
+  EXPECT_EQ(std::string(small.pixels.begin(), small.pixels.end()), "abcdef");
+  // 8192 x 4096 is the limit itself; one row more is refused before any pixel is read.
+  static_assert(beeline::io::max_image_pixels == 8192LL * 4096LL, "the limit the test names");
+  const auto big = beeline::io::load_grey(write_raw("big.tga", tga(8192, 4097, "xyz")));
+  ASSERT_FALSE(big.ok());
+  EXPECT_NE(big.error.find("8192 x 4097 pixels: more than 33554432"), std::string::npos) << big.error;
+  std::string found(31, '\0');
+  const unsigned char bytes[31] = {0x27, 0x00, 0x0a, 0x23, 0x1a, 0x61, 0xcb, 0x63, 0x6f, 0x6d, 0x6d,
+                                   0x65, 0x6e, 0x74, 0x0a, 0x31, 0x20, 0x32, 0x0a, 0x31, 0x0a, 0x23,
+                                   0x1a, 0x61, 0xcb, 0x63, 0x6f, 0x61, 0xcb, 0x0a, 0x0f};
+  for (int i = 0; i < 31; ++i) found[static_cast<std::size_t>(i)] = static_cast<char>(bytes[i]);
+  const auto huge = beeline::io::load_grey(write_raw("found.tga", found));
+  ASSERT_FALSE(huge.ok());
+  EXPECT_NE(huge.error.find("29806 x 12554 pixels"), std::string::npos) << huge.error;
+}
+
 #endif
 
 // fuzz_plane_fit: a ray table out of its format (set by hand or read from

@@ -14,7 +14,8 @@
 // does not check its length; PNG and JPEG are checked). Colour becomes grey by stb's integer Rec.601 luma,
 //     Y = (77 R + 150 G + 29 B) >> 8     (0.301, 0.586, 0.113),
 // and an alpha channel is dropped (not composited). ASCII PNM (P2/P3) is not
-// read. Writing: PNG grey or RGB, atomically (a failure leaves no file).
+// read, and an image of more than max_image_pixels is refused from its
+// header. Writing: PNG grey or RGB, atomically (a failure leaves no file).
 #pragma once
 
 #include <algorithm>
@@ -31,6 +32,12 @@
 #include "beeline/io/atomic_file.hpp"
 
 namespace beeline::io {
+
+// The most pixels load_grey decodes. A larger image is refused from its
+// header, before stb decodes it: a 31-byte run-length TGA declaring
+// 29806 x 12554 pixels kept stb's decoder busy for seconds (found by
+// tests/fuzz). Camera frames are far smaller (1280 x 960 is 1.2 M).
+constexpr long long max_image_pixels = 1LL << 25;  // 33.5 M, e.g. 8192 x 4096
 
 struct GreyImage {
   int width = 0;
@@ -134,6 +141,15 @@ inline GreyImage load_grey(const std::string& path) {
   if (!detail::pnm_header_numbers_fit(path)) {
     img.error = path + ": cannot read image (PNM header: a number above 2147483647)";
     return img;
+  }
+  {
+    int iw = 0, ih = 0, ic = 0;
+    if (stbi_info(path.c_str(), &iw, &ih, &ic) != 0 &&
+        static_cast<long long>(iw) * static_cast<long long>(ih) > max_image_pixels) {
+      img.error = path + ": cannot read image (" + std::to_string(iw) + " x " + std::to_string(ih) +
+                  " pixels: more than " + std::to_string(max_image_pixels) + ")";
+      return img;
+    }
   }
   const int want = detail::is_pnm16_colour(path) ? 3 : 1;
   std::vector<stbi_uc> png;
