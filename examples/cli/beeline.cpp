@@ -118,14 +118,16 @@ int check_match_options(const MatchOptions& o, beeline::Axis& axis, beeline::Mat
   using beeline::Status;
   using beeline::to_string;
   if (!parse_axis(o.axis, axis)) return fail("--axis " + o.axis + ": must be x or y");
-  if (o.window < 3 || o.window > beeline::sad_max_window_rows || o.window % 2 == 0)
+  p.window = o.window;
+  p.window_cols = o.window_cols;
+  if (!beeline::sad_window_rows_valid(p.window))
     return fail("--window " + std::to_string(o.window) + ": " + to_string(Status::bad_window));
-  if (o.window_cols != 0 && (o.window_cols < 3 || o.window_cols > beeline::sad_max_window || o.window_cols % 2 == 0))
+  if (!beeline::sad_window_cols_valid(p.window_cols))
     return fail("--window-cols " + std::to_string(o.window_cols) + ": " + to_string(Status::bad_window) +
                 " (or 0: square)");
-  if (o.window * (o.window_cols ? o.window_cols : o.window) > beeline::sad_max_window_area)
-    return fail("--window " + std::to_string(o.window) + " x --window-cols " +
-                std::to_string(o.window_cols ? o.window_cols : o.window) + ": " + to_string(Status::bad_window));
+  if (!beeline::sad_window_area_valid(p))
+    return fail("--window " + std::to_string(p.rows()) + " x --window-cols " + std::to_string(p.cols()) + ": " +
+                to_string(Status::bad_window));
   if (o.disparities < 1 || o.disparities > Matcher::max_disparities)
     return fail("--disparities " + std::to_string(o.disparities) + ": " + to_string(Status::bad_disparity_range) +
                 " (1 to 64)");
@@ -137,8 +139,6 @@ int check_match_options(const MatchOptions& o, beeline::Axis& axis, beeline::Mat
   if (o.texture < 0 || o.texture > 65535)
     return fail("--texture " + std::to_string(o.texture) + ": " + to_string(Status::bad_parameter) +
                 " (0 to 65535)");
-  p.window = o.window;
-  p.window_cols = o.window_cols;
   p.num_disparities = o.disparities;
   p.lr_check = !o.no_lr_check;
   p.lr_tolerance_q4 = static_cast<int>(std::lround(o.lr_tolerance * beeline::disparity_one));

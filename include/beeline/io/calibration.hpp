@@ -1026,13 +1026,13 @@ inline std::string check_rig(const Rig& rig) {
   if (!(std::isfinite(p.r_max) && p.r_max > 0))
     return "beeline.remap.r_max: " + format_number_for_message(p.r_max) + " must be positive";
   const MatchParams& m = rig.match;
-  if (m.window < 3 || m.window > sad_max_window_rows || m.window % 2 == 0)
+  if (!sad_window_rows_valid(m.window))
     return "beeline.matcher.window: " + std::to_string(m.window) + " must be odd, 3 to " +
            std::to_string(sad_max_window_rows);
-  if (m.window_cols != 0 && (m.window_cols < 3 || m.window_cols > sad_max_window || m.window_cols % 2 == 0))
+  if (!sad_window_cols_valid(m.window_cols))
     return "beeline.matcher.window_cols: " + std::to_string(m.window_cols) + " must be odd, 3 to " +
            std::to_string(sad_max_window) + " (or 0: square)";
-  if (m.rows() * m.cols() > sad_max_window_area)
+  if (!sad_window_area_valid(m))
     return "beeline.matcher.window: " + std::to_string(m.rows()) + " rows x " + std::to_string(m.cols()) +
            " columns is over " + std::to_string(sad_max_window_area) + " pixels";
   if (m.num_disparities < 1 || m.num_disparities > 64)

@@ -98,9 +98,10 @@ inline bool is_pnm16_colour(const std::string& path) {
 // stb v2.27 copies each PNG IDAT chunk into its buffer with memcpy, and that
 // buffer is still a null pointer while only empty IDAT chunks have come
 // (memcpy to null: undefined behaviour, found by tests/fuzz). Empty IDAT
-// chunks carry nothing: if the file has one before any data, its bytes are
-// read here without those chunks (true; stb then decodes from memory).
-inline bool png_without_leading_empty_idat(const std::string& path, std::vector<stbi_uc>& out) {
+// chunks carry nothing: a PNG's bytes are read here without those that come
+// before the data (true; stb then decodes them from memory, so the file is
+// read once). false for anything else, which stb reads from the file.
+inline bool read_png_without_leading_empty_idat(const std::string& path, std::vector<stbi_uc>& out) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return false;
   static const stbi_uc signature[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
@@ -114,23 +115,22 @@ inline bool png_without_leading_empty_idat(const std::string& path, std::vector<
   if (in.size() < 8 || !std::equal(signature, signature + 8, in.begin()) || in.size() > 2147483647u) return false;
   out.assign(in.begin(), in.begin() + 8);
   std::size_t at = 8;
-  bool data = false, dropped = false;
+  bool data = false;
   while (in.size() - at >= 12) {
     const std::size_t len = (std::size_t{in[at]} << 24) | (std::size_t{in[at + 1]} << 16) |
                             (std::size_t{in[at + 2]} << 8) | std::size_t{in[at + 3]};
     const bool idat = in[at + 4] == 'I' && in[at + 5] == 'D' && in[at + 6] == 'A' && in[at + 7] == 'T';
     if (len > in.size() - at - 12) break;  // a truncated chunk: stb reports it
-    if (idat && len == 0 && !data) {
-      dropped = true;
-    } else {
-      data = data || (idat && len > 0);
+    const bool skip = idat && len == 0 && !data;  // an empty IDAT before the data
+    if (!skip) {
+      data = data || idat;
       out.insert(out.end(), in.begin() + static_cast<std::ptrdiff_t>(at),
                  in.begin() + static_cast<std::ptrdiff_t>(at + 12 + len));
     }
     at += 12 + len;
   }
   out.insert(out.end(), in.begin() + static_cast<std::ptrdiff_t>(at), in.end());
-  return dropped;
+  return true;
 }
 
 }  // namespace detail
@@ -153,7 +153,7 @@ inline GreyImage load_grey(const std::string& path) {
   }
   const int want = detail::is_pnm16_colour(path) ? 3 : 1;
   std::vector<stbi_uc> png;
-  stbi_uc* data = detail::png_without_leading_empty_idat(path, png)
+  stbi_uc* data = detail::read_png_without_leading_empty_idat(path, png)
                       ? stbi_load_from_memory(png.data(), static_cast<int>(png.size()), &w, &h, &channels, want)
                       : stbi_load(path.c_str(), &w, &h, &channels, want);
   if (!data) {

@@ -67,13 +67,25 @@ struct MatchParams {
   // 9 x 9, 0.48 % at 21 rows x 5 columns; README).
   int window_cols = 0;
 
-  int rows() const noexcept { return window; }
-  int cols() const noexcept { return window_cols == 0 ? window : window_cols; }
+  constexpr int rows() const noexcept { return window; }
+  constexpr int cols() const noexcept { return window_cols == 0 ? window : window_cols; }
 };
 
 constexpr int sad_max_window = 15;       // the largest square window, and the most columns
 constexpr int sad_max_window_rows = 31;  // the most rows of a window
 constexpr int sad_max_window_area = sad_max_window * sad_max_window;
+
+// The window rules configure() applies, for callers that check a setting
+// first and name it in their message (the rig file, the CLI).
+constexpr bool sad_window_rows_valid(int rows) noexcept {
+  return rows >= 3 && rows <= sad_max_window_rows && rows % 2 == 1;
+}
+constexpr bool sad_window_cols_valid(int cols) noexcept {  // 0: square
+  return cols == 0 || (cols >= 3 && cols <= sad_max_window && cols % 2 == 1);
+}
+constexpr bool sad_window_area_valid(const MatchParams& p) noexcept {
+  return p.rows() * p.cols() <= sad_max_window_area;
+}
 
 namespace sad_detail {
 
@@ -149,10 +161,8 @@ class SadMatcher {
     configured_ = false;
     if (width <= 0 || height <= 0) return Status::zero_size;
     if (width > MaxWidth) return Status::too_large;
-    if (p.window < 3 || p.window > sad_max_window_rows || p.window % 2 == 0) return Status::bad_window;
-    if (p.window_cols != 0 && (p.window_cols < 3 || p.window_cols > sad_max_window || p.window_cols % 2 == 0))
+    if (!sad_window_rows_valid(p.window) || !sad_window_cols_valid(p.window_cols) || !sad_window_area_valid(p))
       return Status::bad_window;
-    if (p.rows() * p.cols() > sad_max_window_area) return Status::bad_window;
     if (p.cols() > width || p.rows() > height) return Status::window_too_large;
     if (p.num_disparities < 1 || p.num_disparities > MaxDisparities || p.num_disparities >= height)
       return Status::bad_disparity_range;
