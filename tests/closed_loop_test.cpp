@@ -1,10 +1,12 @@
 // The chapter's closed-loop protocol (section 4.2) end to end: the simulated
 // trainer flown by the cascaded controller, which sees only the real
-// pipeline's estimates on rendered frames (raw 320 x 240, 15 Hz, one frame
-// of latency) and a biased, noisy IMU, over the undulating terrain. Metrics:
-// time to the first pass within 1 m of 10 m, mean unsigned error after it.
-// Under the sanitizers (about 10x slower) fewer, shorter engagements fly,
-// with looser limits: they still prove the loop closes through the pipeline.
+// pipeline's estimates on rendered frames (raw 480 x 360, 15 Hz, one frame
+// of latency, carried to the present by a biased, noisy IMU), over the
+// undulating terrain. Metrics: time to the first pass within 1 m of 10 m,
+// mean unsigned error after it. Under the sanitizers (about 10x slower)
+// fewer, shorter engagements fly at 320 x 240, with looser limits: they
+// still prove the loop closes through the pipeline. (At 320 x 240 the
+// estimate is biased near 10 m, see the README's closed-loop section.)
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -38,8 +40,12 @@ TEST(ClosedLoop, ProtocolThroughThePipelineMeetsTheGoals) {
   scene.cache_elevation(-200.0, ps.spacing_m * ps.engagements + 400.0, -250.0, 250.0, 0.5);
   sim::VisionSystem vision;
   std::string what;
-  ASSERT_EQ(vision.setup(sim::VisionConfig{}, &what), beeline::Status::ok) << what;
+  sim::VisionConfig vc;
+  vc.raw_width = BEELINE_SANITIZED ? 320 : 480;
+  vc.raw_height = BEELINE_SANITIZED ? 240 : 360;
+  ASSERT_EQ(vision.setup(vc, &what), beeline::Status::ok) << what;
   sim::FlightSetup fs;
+  ASSERT_TRUE(fs.control.current_estimate) << "the simulation's default";
   std::vector<sim::FlightResult> rs;
   long frames = 0, failed = 0;
   for (const sim::Engagement& e : engs) {
@@ -62,10 +68,8 @@ TEST(ClosedLoop, ProtocolThroughThePipelineMeetsTheGoals) {
   EXPECT_EQ(m.crashed, 0);
   EXPECT_EQ(m.reached, m.engagements);
   EXPECT_LE(m.response_mean_s, BEELINE_SANITIZED ? 3.0 : 1.45);
-  // The goal is 0.3 m; this loop misses it (0.72 m measured: the 320 x 240 estimate's
-  // height and pitch errors, see the README's closed-loop section), so the limit guards the
-  // measured figure with some margin.
-  EXPECT_LE(m.steady_error_m, BEELINE_SANITIZED ? 1.5 : 0.9);
+  // The goals: response at most 1.45 s, steady-state error at most 0.3 m.
+  EXPECT_LE(m.steady_error_m, BEELINE_SANITIZED ? 1.5 : 0.3);
 }
 
 }  // namespace

@@ -373,8 +373,11 @@ TEST(Guidance, RepulsionAndGorgeCentring) {
 }
 
 // The control alone: the protocol with a perfect (but late, 15 Hz) estimate
-// of the ground plane, all 18 engagements, gusts and IMU errors on. Limits:
-// the goals with a margin for the real vision to spend.
+// of the ground plane, all 18 engagements, gusts and IMU errors on, for
+// both layouts, flown on the estimate carried to the present (the
+// simulation's default) and on the latest frame's. Limits: the issue's
+// goals for the first (the real vision then spends the margin), and for
+// the second, which cannot reach them, the measured figures with a margin.
 TEST(ClosedLoop, ProtocolWithPerfectVision) {
   namespace sim = beeline::sim;
   sim::ProtocolSetup ps;
@@ -388,18 +391,22 @@ TEST(ClosedLoop, ProtocolWithPerfectVision) {
   sim::TerrainScene scene(sim::protocol_terrain(1, 0));
   sim::FlightSetup fs;
   fs.source = sim::VisionSource::perfect;
-  for (ControlLayout layout : {ControlLayout::cascade, ControlLayout::collapsed}) {
-    fs.control.layout = layout;
-    std::vector<sim::FlightResult> rs;
-    for (const sim::Engagement& e : engs) rs.push_back(sim::fly(scene, nullptr, fs, e));
-    const sim::ProtocolSummary m = sim::summarise(rs, fs.control_hz);
-    std::printf("perfect vision, %s: response %.2f s +- %.2f s (2 sigma), max %.2f s; steady-state %.3f m; reached %d/%d\n",
-                layout == ControlLayout::cascade ? "cascade" : "collapsed", m.response_mean_s, m.response_2sigma_s,
-                m.response_max_s, m.steady_error_m, m.reached, m.engagements);
-    EXPECT_EQ(m.crashed, 0);
-    EXPECT_EQ(m.reached, 18);
-    EXPECT_LE(m.response_mean_s, 1.45);
-    EXPECT_LE(m.steady_error_m, 0.45);
+  for (bool current : {true, false}) {
+    for (ControlLayout layout : {ControlLayout::cascade, ControlLayout::collapsed}) {
+      fs.control.current_estimate = current;
+      fs.control.layout = layout;
+      std::vector<sim::FlightResult> rs;
+      for (const sim::Engagement& e : engs) rs.push_back(sim::fly(scene, nullptr, fs, e));
+      const sim::ProtocolSummary m = sim::summarise(rs, fs.control_hz);
+      std::printf("perfect vision, %s estimate, %s: response %.2f s +- %.2f s (2 sigma), max %.2f s; steady-state %.3f m; "
+                  "reached %d/%d\n",
+                  current ? "current" : "frame's", layout == ControlLayout::cascade ? "cascade" : "collapsed",
+                  m.response_mean_s, m.response_2sigma_s, m.response_max_s, m.steady_error_m, m.reached, m.engagements);
+      EXPECT_EQ(m.crashed, 0);
+      EXPECT_EQ(m.reached, 18);
+      EXPECT_LE(m.response_mean_s, 1.45);
+      EXPECT_LE(m.steady_error_m, current ? 0.3 : 0.45);
+    }
   }
 }
 

@@ -39,6 +39,7 @@ struct FlyArgs {
   unsigned long long seed = 1;
   std::string layout = "cascade";
   std::string vision = "pipeline";
+  std::string estimate = "current";
   double gust = 0.5;
 };
 
@@ -85,6 +86,10 @@ void add_fly(CLI::App& app) {
   f->add_option("--seed", o.seed, "Terrain, engagements, gusts, IMU and noise seed")->check(CLI::NonNegativeNumber)->capture_default_str();
   f->add_option("--layout", o.layout, "cascade (Fig. 12) or collapsed")->capture_default_str();
   f->add_option("--vision", o.vision, "pipeline (rendered frames) or perfect (the exact ground plane, late)")->capture_default_str();
+  f->add_option("--estimate", o.estimate,
+                "current (the frame carried to the present by the IMU, every loop at the control rate) or frame "
+                "(the latest frame's, the vision loops at the camera rate)")
+      ->capture_default_str();
   f->add_option("--gust", o.gust, "Gust intensity, m/s (0 to 3)")->capture_default_str();
 }
 
@@ -100,6 +105,7 @@ int run_fly() {
   if (o.threads < 1 || o.threads > 64) return fail("--threads " + std::to_string(o.threads) + ": must be 1 to 64");
   if (o.layout != "cascade" && o.layout != "collapsed") return fail("--layout " + o.layout + ": must be cascade or collapsed");
   if (o.vision != "pipeline" && o.vision != "perfect") return fail("--vision " + o.vision + ": must be pipeline or perfect");
+  if (o.estimate != "current" && o.estimate != "frame") return fail("--estimate " + o.estimate + ": must be current or frame");
   if (!(o.gust >= 0.0 && o.gust <= 3.0)) return fail("--gust " + num(o.gust) + ": must be 0 to 3 m/s");
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
@@ -117,6 +123,7 @@ int run_fly() {
   fs.camera_hz = o.rate_hz;
   fs.latency_s = o.latency_s < 0 ? 1.0 / o.rate_hz : o.latency_s;
   fs.control.vision_period_s = 1.0 / o.rate_hz;
+  fs.control.current_estimate = o.estimate == "current";
   fs.control.layout = o.layout == "collapsed" ? beeline::ControlLayout::collapsed : beeline::ControlLayout::cascade;
   fs.source = o.vision == "perfect" ? sim::VisionSource::perfect : sim::VisionSource::pipeline;
   fs.gusts.sigma_vertical_m_s = fs.gusts.sigma_lateral_m_s = o.gust;
@@ -131,7 +138,8 @@ int run_fly() {
   }
   std::string csv =
       "engagement,t_s,clock_s,autonomous,height_m,est_height_m,setpoint_m,pitch_deg,ground_pitch_deg,est_pitch_deg,"
-      "pitch_cmd_deg,roll_deg,ground_roll_deg,est_roll_deg,aileron_deg,elevator_deg,airspeed_m_s,gust_w_m_s\n";
+      "pitch_cmd_deg,roll_deg,ground_roll_deg,est_roll_deg,aileron_deg,elevator_deg,airspeed_m_s,gust_w_m_s,"
+      "flown_height_m,flown_pitch_deg,flown_roll_deg\n";
   std::vector<sim::FlightResult> rs;
   double clock = 0;
   char line[512];
@@ -148,7 +156,8 @@ int run_fly() {
              "," + num(q.pitch_rad * d) + "," + num(q.ground_pitch_rad * d) + "," + num(q.est_pitch_rad * d) + "," +
              num(q.pitch_command_rad * d) + "," + num(q.roll_rad * d) + "," + num(q.ground_roll_rad * d) + "," +
              num(q.est_roll_rad * d) + "," + num(q.aileron_rad * d) + "," + num(q.elevator_rad * d) + "," +
-             num(q.airspeed_m_s) + "," + num(q.gust_w_m_s) + "\n";
+             num(q.airspeed_m_s) + "," + num(q.gust_w_m_s) + "," + num(q.flown_height_m) + "," +
+             num(q.flown_pitch_rad * d) + "," + num(q.flown_roll_rad * d) + "\n";
     }
     clock += e.manual_s + e.autonomous_s + 1.0;  // a second of "manual" gap between engagements on the time axis
     std::snprintf(line, sizeof line, "| %zu | %.1f | %.1f | %.1f | %s | %s | %s | %s |%s\n", i, e.height_m, e.roll_rad * 57.2958,
@@ -166,9 +175,9 @@ int run_fly() {
   std::string md = "# beeline fly\n\n";
   std::snprintf(line, sizeof line,
                 "%d engagements of %.1f s (after %.1f s manual), %s layout, vision: %s (raw %dx%d, %g Hz, latency %.0f ms), "
-                "gusts %.2f m/s, seed %llu. Wall time %.1f s.\n\n",
+                "estimate: %s, gusts %.2f m/s, seed %llu. Wall time %.1f s.\n\n",
                 m.engagements, o.seconds, ps.manual_s, o.layout.c_str(), o.vision.c_str(), o.raw_width, o.raw_height,
-                o.rate_hz, fs.latency_s * 1000, o.gust, o.seed, wall);
+                o.rate_hz, fs.latency_s * 1000, o.estimate.c_str(), o.gust, o.seed, wall);
   md += line;
   md += table;
   md += "\n| metric | chapter (real terrain) | goal | true height | vision estimate |\n|---|---|---|---|---|\n";

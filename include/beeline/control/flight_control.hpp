@@ -10,7 +10,12 @@
 // of the cascade) step when a new estimate arrives (vision_period_s, the
 // camera rate); the loops fed by the IMU (the rate loops, and the collapsed
 // angle loops, whose P and I hold the last vision angle) step every
-// control_period_s. Roll and pitch are relative to the ground plane the
+// control_period_s. With current_estimate the caller carries the estimate
+// to the present every control period instead (control/
+// attitude_propagator.hpp with the gyros, control/height_estimator.hpp with
+// the vertical acceleration), and every loop steps every control period:
+// the height loop then has a D term on the height's rate
+// (height_m_to_pitch_rad_current). Roll and pitch are relative to the ground plane the
 // vision system fits (geometry/plane_fit.hpp), height above it.
 //
 // Signs: aileron_rad > 0 rolls right (right wing down); elevator_rad is the
@@ -82,6 +87,11 @@ struct FlightControlConfig {
   T imu_rate_limit_rad_s = T(34.906586f);  // |p| or |q| at or above this is an IMU fault (2000 deg/s)
   T pitch_trim_rad = T(0);  // added to the height loop's pitch command
   ControlLayout layout = ControlLayout::cascade;
+  // true: roll, pitch and height in ControlInputs are current (carried to
+  // the present every control period) and height_rate_m_s is their rate;
+  // every loop steps every control period. false: they are the latest
+  // frame's, and the vision loops step once per fresh estimate.
+  bool current_estimate = false;
   GuidanceConfig<T> guidance{};
 
   // Fig. 12, roll.
@@ -92,7 +102,10 @@ struct FlightControlConfig {
   // Fig. 12, pitch.
   PidGains<T> height_m_to_pitch_rad{T(0.1), T(0.03), T(0), T(0.2), T(-0.5), T(0.35), T(1.5),
                                     AntiWindup::clamp, T(0), T(0.2), T(0.25)};
-  PidGains<T> pitch_rad_to_rate_rad_s{T(7), T(0.3), T(0), T(0), T(-1.5), T(1.5), T(0),
+  // The height loop on a current height (current_estimate), D on its rate.
+  PidGains<T> height_m_to_pitch_rad_current{T(0.29), T(0.04), T(0.08), T(0.02), T(-0.5), T(0.35), T(1),
+                                            AntiWindup::clamp, T(0), T(0.2), T(0.25)};
+  PidGains<T> pitch_rad_to_rate_rad_s{T(9), T(0.3), T(0), T(0), T(-1.5), T(1.5), T(0),
                                       AntiWindup::clamp, T(0), T(0.5), T(0.25)};
   PidGains<T> pitch_rate_rad_s_to_elevator_rad{T(0.2), T(1.5), T(0), T(0), T(-0.35), T(0.35), T(4),
                                                AntiWindup::clamp, T(0), T(0), T(0.15)};
@@ -112,6 +125,7 @@ struct ControlInputs {
   T roll_rad = T(0);
   T pitch_rad = T(0);
   T height_m = T(0);
+  T height_rate_m_s = T(0);  // d height_m / dt (read only with current_estimate)
   GuidanceInputs<T> guidance{};
   // IMU gyros, body axes.
   bool imu_valid = true;  // false: the caller's check (health/imu_check.hpp) refused the sample
@@ -149,11 +163,14 @@ class FlightController {
         !(c.imu_rate_limit_rad_s > T(0)))
       return Status::bad_parameter;
     const T fast = c.control_period_s, slow = c.vision_period_s;
+    const T outer = c.current_estimate ? fast : slow;  // the vision loops' period
     const bool collapsed = c.layout == ControlLayout::collapsed;
     if (Status s = guidance_.configure(c.guidance, slow); s != Status::ok) return s;
-    if (Status s = height_.configure(c.height_m_to_pitch_rad, slow); s != Status::ok) return s;
-    if (Status s = roll_angle_.configure(c.roll_rad_to_rate_rad_s, slow); s != Status::ok) return s;
-    if (Status s = pitch_angle_.configure(c.pitch_rad_to_rate_rad_s, slow); s != Status::ok) return s;
+    if (Status s = height_.configure(c.current_estimate ? c.height_m_to_pitch_rad_current : c.height_m_to_pitch_rad, outer);
+        s != Status::ok)
+      return s;
+    if (Status s = roll_angle_.configure(c.roll_rad_to_rate_rad_s, outer); s != Status::ok) return s;
+    if (Status s = pitch_angle_.configure(c.pitch_rad_to_rate_rad_s, outer); s != Status::ok) return s;
     if (Status s = roll_rate_.configure(c.roll_rate_rad_s_to_aileron_rad, fast); s != Status::ok) return s;
     if (Status s = pitch_rate_.configure(c.pitch_rate_rad_s_to_elevator_rad, fast); s != Status::ok) return s;
     if (Status s = roll_direct_.configure(c.roll_rad_to_aileron_rad, fast); s != Status::ok) return s;
@@ -263,10 +280,20 @@ class FlightController {
     out_.hold_s = T(0);
     if (!outer_engaged_) engage_outer(in);
     if (in.vision_fresh) {
+      // Guidance takes the frame's clearance and balance.
       const GuidanceOutput<T> g = guidance_.update(in.guidance);
       out_.height_setpoint_m = g.height_setpoint_m;
       out_.roll_setpoint_rad = g.roll_setpoint_rad;
-      out_.pitch_command_rad = height_.update(g.height_setpoint_m, in.height_m) + c_.pitch_trim_rad;
+    }
+    if (c_.current_estimate) {
+      out_.pitch_command_rad =
+          height_.update_with_rate(out_.height_setpoint_m, in.height_m, in.height_rate_m_s) + c_.pitch_trim_rad;
+      if (!collapsed_) {
+        out_.roll_rate_command_rad_s = roll_angle_.update(out_.roll_setpoint_rad, in.roll_rad);
+        out_.pitch_rate_command_rad_s = pitch_angle_.update(out_.pitch_command_rad, in.pitch_rad);
+      }
+    } else if (in.vision_fresh) {
+      out_.pitch_command_rad = height_.update(out_.height_setpoint_m, in.height_m) + c_.pitch_trim_rad;
       if (!collapsed_) {
         out_.roll_rate_command_rad_s = roll_angle_.update(out_.roll_setpoint_rad, in.roll_rad);
         out_.pitch_rate_command_rad_s = pitch_angle_.update(out_.pitch_command_rad, in.pitch_rad);
@@ -284,7 +311,8 @@ class FlightController {
  private:
   bool vision_ok(const ControlInputs<T>& in) const noexcept {
     return in.vision_valid && in.vision_age_s <= c_.vision_timeout_s && std::isfinite(in.roll_rad) &&
-           std::isfinite(in.pitch_rad) && std::isfinite(in.height_m) && in.height_m > T(0);
+           std::isfinite(in.pitch_rad) && std::isfinite(in.height_m) && in.height_m > T(0) &&
+           (!c_.current_estimate || std::isfinite(in.height_rate_m_s));
   }
 
   bool imu_ok(const ControlInputs<T>& in) const noexcept {
@@ -320,7 +348,8 @@ class FlightController {
     const GuidanceOutput<T> g = guidance_.update(in.guidance);
     out_.height_setpoint_m = g.height_setpoint_m;
     out_.roll_setpoint_rad = g.roll_setpoint_rad;
-    height_.engage(g.height_setpoint_m, in.height_m, in.pitch_rad - c_.pitch_trim_rad);
+    height_.engage(g.height_setpoint_m, in.height_m, in.pitch_rad - c_.pitch_trim_rad,
+                   c_.current_estimate ? in.height_rate_m_s : T(0));
     out_.pitch_command_rad = height_.output() + c_.pitch_trim_rad;
     if (collapsed_) {
       roll_direct_.engage(out_.roll_setpoint_rad, in.roll_rad, out_.aileron_rad, in.roll_rate_rad_s);

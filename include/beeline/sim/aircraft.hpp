@@ -34,7 +34,9 @@
 // first-order Gauss-Markov process of the Dryden length scale and intensity
 // (MIL-F-8785C's low-altitude form has L_w = h; the second-order shaping is
 // left out). IMU: rate gyros with a constant bias drawn per flight and white
-// noise per sample.
+// noise per sample, and the vertical acceleration in the earth frame (an
+// AHRS's output; the change of the climb rate over the step) with the same
+// kinds of error.
 #pragma once
 
 #include <algorithm>
@@ -83,6 +85,12 @@ struct GustParams {
 struct ImuParams {
   double gyro_noise_rad_s = 0.005;  // per sample (1 sigma)
   double gyro_bias_rad_s = 0.01;    // each axis' bias drawn uniformly within +-this, once per flight
+  // The vertical acceleration (earth frame, up, gravity removed: what an
+  // AHRS reports from its accelerometers and attitude), with a bias drawn
+  // within +-this once per flight and white noise per sample. From a
+  // random stream of its own, so that the gyro samples stay as they were.
+  double accel_noise_m_s2 = 0.05;
+  double accel_bias_m_s2 = 0.1;
   std::uint64_t seed = 1;
 };
 
@@ -96,15 +104,18 @@ struct AircraftState {
 
 struct ImuSample {
   double p = 0, q = 0, r = 0;  // rad/s, body axes, with bias and noise
+  double accel_up_m_s2 = 0;    // vertical acceleration, earth frame, with bias and noise
 };
 
 class Aircraft {
  public:
   explicit Aircraft(const AircraftParams& a = {}, const GustParams& g = {}, const ImuParams& i = {})
-      : a_(a), g_(g), i_(i), gust_rng_(g.seed * 0x9E3779B97F4A7C15ull + 3), imu_rng_(i.seed * 0xD1B54A32D192ED03ull + 5) {
+      : a_(a), g_(g), i_(i), gust_rng_(g.seed * 0x9E3779B97F4A7C15ull + 3), imu_rng_(i.seed * 0xD1B54A32D192ED03ull + 5),
+        accel_rng_(i.seed * 0x94D049BB133111EBull + 9) {
     bias_p_ = i.gyro_bias_rad_s * (2.0 * imu_rng_.uniform() - 1.0);
     bias_q_ = i.gyro_bias_rad_s * (2.0 * imu_rng_.uniform() - 1.0);
     bias_r_ = i.gyro_bias_rad_s * (2.0 * imu_rng_.uniform() - 1.0);
+    bias_az_ = i.accel_bias_m_s2 * (2.0 * accel_rng_.uniform() - 1.0);
   }
 
   AircraftState& state() noexcept { return s_; }
@@ -133,6 +144,9 @@ class Aircraft {
     deriv(t, k4);
     for (int j = 0; j < n; ++j) x[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
     unpack(x, s_);
+    // The vertical acceleration over the step: the change of the climb rate.
+    deriv(x, t);
+    vertical_accel_ = (t[11] - k1[11]) / dt;
   }
 
   ImuSample imu() noexcept {
@@ -140,6 +154,7 @@ class Aircraft {
     m.p = s_.p + bias_p_ + i_.gyro_noise_rad_s * normal();
     m.q = s_.q + bias_q_ + i_.gyro_noise_rad_s * normal();
     m.r = s_.r + bias_r_ + i_.gyro_noise_rad_s * normal();
+    m.accel_up_m_s2 = vertical_accel_ + bias_az_ + i_.accel_noise_m_s2 * box_muller(accel_rng_);
     return m;
   }
 
@@ -209,7 +224,9 @@ class Aircraft {
   AircraftParams a_;
   GustParams g_;
   ImuParams i_;
-  SplitMix64 gust_rng_, imu_rng_;
+  SplitMix64 gust_rng_, imu_rng_, accel_rng_;
+  double vertical_accel_ = 0;  // over the last step, m/s^2 up
+  double bias_az_ = 0;
   AircraftState s_{};
   double bias_p_ = 0, bias_q_ = 0, bias_r_ = 0;
 };

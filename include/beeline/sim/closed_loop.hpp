@@ -38,7 +38,9 @@
 #include <string>
 #include <vector>
 
+#include "beeline/control/attitude_propagator.hpp"
 #include "beeline/control/flight_control.hpp"
+#include "beeline/control/height_estimator.hpp"
 #include "beeline/core/status.hpp"
 #include "beeline/geometry/clearance.hpp"
 #include "beeline/geometry/ranging.hpp"
@@ -255,6 +257,14 @@ inline VisionEstimate perfect_estimate(const Scene& scene, const RenderPose& pos
 
 enum class VisionSource : unsigned char { pipeline, perfect };
 
+// The controller's defaults with current_estimate on: the simulated IMU has
+// the accelerometer that the height estimator needs.
+inline FlightControlConfig<double> current_estimate_control() {
+  FlightControlConfig<double> c;
+  c.current_estimate = true;
+  return c;
+}
+
 struct FlightSetup {
   double control_hz = 100.0;
   int substeps = 2;            // aircraft integration steps per control step
@@ -264,7 +274,16 @@ struct FlightSetup {
   AircraftParams aircraft{};
   GustParams gusts{};
   ImuParams imu{};
-  FlightControlConfig<double> control{};
+  // The simulation flies on the estimate carried to the present
+  // (current_estimate, below); false flies on the latest frame's.
+  FlightControlConfig<double> control = current_estimate_control();
+  // With control.current_estimate: the estimate carried to the present
+  // every control period, the attitude by the gyros
+  // (control/attitude_propagator.hpp), the height by the vertical
+  // acceleration (control/height_estimator.hpp); both run through the whole
+  // flight, the manual phase included. Their period_s is the control's.
+  AttitudePropagatorConfig<double> attitude_propagator{};
+  HeightEstimatorConfig<double> height_estimator{};
   double min_height_m = 0.5;   // below: crashed, the flight ends
 };
 
@@ -293,7 +312,9 @@ struct FlightRecord {
   double airspeed_m_s = 0, climb_m_s = 0, gust_w_m_s = 0;
   // What the controller saw (the latest estimate) and did.
   bool vision_fresh = false, vision_valid = false;
-  double est_roll_rad = NAN, est_pitch_rad = NAN, est_height_m = NAN;
+  double est_roll_rad = NAN, est_pitch_rad = NAN, est_height_m = NAN;  // the latest frame's
+  // What the loops flew on: the latest frame's, or with current_estimate that carried to now.
+  double flown_roll_rad = NAN, flown_pitch_rad = NAN, flown_height_m = NAN, flown_height_rate_m_s = NAN;
   double imu_p_rad_s = 0, imu_q_rad_s = 0;
   double aileron_cmd_rad = 0, elevator_cmd_rad = 0, aileron_rad = 0, elevator_rad = 0;
   double height_setpoint_m = NAN, pitch_command_rad = NAN;
@@ -342,6 +363,20 @@ inline FlightResult fly(const TerrainScene& scene, const MeasureFn& measure, con
   if (Status s = ctl.configure(setup.control); s != Status::ok) {
     res.status = s;
     return res;
+  }
+  const bool current = setup.control.current_estimate;
+  HeightEstimator<double, 64> height_est;
+  AttitudePropagator<double, 64> attitude_est;
+  if (current) {
+    HeightEstimatorConfig<double> hc = setup.height_estimator;
+    AttitudePropagatorConfig<double> ac = setup.attitude_propagator;
+    hc.period_s = ac.period_s = setup.control.control_period_s;
+    Status s = height_est.configure(hc);
+    if (s == Status::ok) s = attitude_est.configure(ac);
+    if (s != Status::ok) {
+      res.status = s;
+      return res;
+    }
   }
   if (setup.source == VisionSource::pipeline && !measure) {
     res.status = Status::not_configured;
@@ -420,6 +455,14 @@ inline FlightResult fly(const TerrainScene& scene, const MeasureFn& measure, con
       pending.pop_front();
     }
     const ImuSample imu = ac.imu();
+    if (current) {
+      height_est.predict(imu.accel_up_m_s2);
+      attitude_est.predict(imu.p, imu.q, imu.r);
+      if (fresh && latest.plane_ok) {
+        height_est.correct(latest.height_m, t_abs - latest_taken_s);
+        attitude_est.correct(latest.roll_rad, latest.pitch_rad, t_abs - latest_taken_s);
+      }
+    }
     ControlInputs<double> in;
     in.vision_fresh = fresh;
     in.vision_valid = have_latest && latest.plane_ok;
@@ -427,6 +470,13 @@ inline FlightResult fly(const TerrainScene& scene, const MeasureFn& measure, con
     in.roll_rad = latest.roll_rad;
     in.pitch_rad = latest.pitch_rad;
     in.height_m = latest.height_m;
+    if (current) {
+      in.vision_valid = in.vision_valid && height_est.valid() && attitude_est.valid();
+      in.height_m = height_est.height_m();
+      in.height_rate_m_s = height_est.rate_m_s();
+      in.roll_rad = attitude_est.roll_rad();
+      in.pitch_rad = attitude_est.pitch_rad();
+    }
     in.guidance.clearance_valid = latest.clearance_valid;
     in.guidance.cylinder_radius_m = latest.cylinder_radius_m;
     in.guidance.balance_valid = latest.balance_valid;
@@ -476,6 +526,12 @@ inline FlightResult fly(const TerrainScene& scene, const MeasureFn& measure, con
     r.est_roll_rad = latest.roll_rad;
     r.est_pitch_rad = latest.pitch_rad;
     r.est_height_m = latest.height_m;
+    if (in.vision_valid) {
+      r.flown_roll_rad = in.roll_rad;
+      r.flown_pitch_rad = in.pitch_rad;
+      r.flown_height_m = in.height_m;
+      if (current) r.flown_height_rate_m_s = in.height_rate_m_s;
+    }
     r.imu_p_rad_s = imu.p;
     r.imu_q_rad_s = imu.q;
     r.aileron_cmd_rad = aileron_cmd;
