@@ -514,8 +514,8 @@ int run_demo() {
     }
   } else {
     // The loop closed through control/flight_control.hpp on sim/aircraft.hpp's
-    // trainer (sim/closed_loop.hpp's fly): the controller sees each frame's
-    // estimate one frame after exposure, and the IMU's rates.
+    // trainer (sim/closed_loop.hpp's fly): each frame's estimate arrives one
+    // frame after exposure and the IMU carries it to the present.
     sim::FlightSetup fs;
     fs.camera_hz = o.rate_hz;
     fs.latency_s = 1.0 / o.rate_hz;
@@ -630,7 +630,7 @@ int run_demo() {
     }
     std::snprintf(line, sizeof line,
                   "Flight: closed loop (control/flight_control.hpp, cascade, on sim/aircraft.hpp's trainer; the estimate "
-                  "one frame late, IMU rates; setpoint 10 m, an S-turn of 25 deg each way, gorge centring). "
+                  "one frame late, carried to the present by the IMU; setpoint 10 m, an S-turn of 25 deg each way, gorge centring). "
                   "From 14 m: first within 1 m of 10 m after %s s, then a mean |height - 10 m| of %s m; airspeed %.1f "
                   "to %.1f m/s; heading within %.1f deg of the track (the renderer looks along it).\n\n",
                   num(loop.response_s, "%.2f").c_str(), num(loop.steady_error_m, "%.3f").c_str(),

@@ -34,7 +34,7 @@ struct FlyArgs {
   double seconds = 6.0;
   double rate_hz = 15.0;
   double latency_s = -1.0;  // -1: one frame
-  int raw_width = 320, raw_height = 240;
+  int raw_width = 480, raw_height = 360;  // as the closed-loop test; at 320 x 240 the estimate is biased near 10 m
   int threads = 2;
   unsigned long long seed = 1;
   std::string layout = "cascade";

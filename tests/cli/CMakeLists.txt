@@ -237,6 +237,9 @@ cli_run(bad_fly_engagements 2 ARGS fly -o ${_w}/fly_bad --engagements 0 STDERR_L
 cli_run(bad_fly_layout 2 ARGS fly -o ${_w}/fly_bad --layout sideways STDERR_LINES 1 STDOUT_LINES 0
         NO_FILES ${_w}/fly_bad/fly.csv)
 cli_run(bad_fly_rate 2 ARGS fly -o ${_w}/fly_bad --rate -3 STDERR_LINES 1 STDOUT_LINES 0 NO_FILES ${_w}/fly_bad/fly.csv)
+cli_run(bad_fly_estimate 2 ARGS fly -o ${_w}/fly_bad --estimate later STDERR_LINES 1 STDOUT_LINES 0
+        NO_FILES ${_w}/fly_bad/fly.csv)
+cli_run(fly_short_frame 0 ARGS fly -o ${_w}/fly_frame --engagements 2 --seconds 2 --vision perfect --estimate frame)
 
 # ---- calibrate-stereo (cmd_calibrate.cpp): a known rear misalignment recovered from rendered frames of a
 # distant scene, and the bad inputs. The frames: terrain 10 m below with a 1 mm baseline, i.e. parallax

@@ -3,15 +3,20 @@
 // -Wfloat-conversion -fsingle-precision-constant -Werror (and the project's
 // warnings), so that no double arithmetic hides in what firmware runs. The
 // fixed-point PID is compiled alongside (its configure() is float start-up code),
-// and so is the IMU sample check the rate loops' input goes through.
+// and so is the IMU sample check the rate loops' input goes through, and the
+// estimate's propagation to the present (current_estimate).
+#include "beeline/control/attitude_propagator.hpp"
 #include "beeline/control/flight_control.hpp"
 #include "beeline/control/guidance.hpp"
+#include "beeline/control/height_estimator.hpp"
 #include "beeline/control/pid.hpp"
 #include "beeline/control/pid_q16.hpp"
 #include "beeline/health/imu_check.hpp"
 
 namespace {
-beeline::FlightController<float> cascade, collapsed;
+beeline::FlightController<float> cascade, collapsed, current;
+beeline::AttitudePropagator<float> attitude;
+beeline::HeightEstimator<float> height;
 beeline::PidQ16 fixed;
 }  // namespace
 
@@ -53,5 +58,26 @@ int main() {
   bad += fixed.configure(beeline::PidGains<float>{}, 0.01f) != Status::ok;
   fixed.engage(beeline::to_q16(1.0f), 0, 0, 0);
   sum += beeline::from_q16(fixed.update(beeline::to_q16(1.0f), 0));
+  // The estimate carried to the present, and the loops flown on it every period.
+  c = beeline::FlightControlConfig<float>{};
+  c.current_estimate = true;
+  bad += current.configure(c) != Status::ok;
+  bad += attitude.configure(beeline::AttitudePropagatorConfig<float>{}) != Status::ok;
+  bad += height.configure(beeline::HeightEstimatorConfig<float>{}) != Status::ok;
+  bad += !attitude.correct(0.1f, -0.05f, 0.07f) + !height.correct(11.0f, 0.07f);
+  in = beeline::ControlInputs<float>{};
+  in.vision_valid = true;
+  in.height_m = 11.0f;
+  bad += current.engage(in, 0.0f, 0.0f) != Status::ok;
+  for (int k = 0; k < 10; ++k) {
+    attitude.predict(0.1f, 0.02f, 0.0f);
+    height.predict(0.3f);
+    if (k == 7) bad += !attitude.correct(0.12f, -0.05f, 0.07f) + !height.correct(11.1f, 0.07f);
+    in.roll_rad = attitude.roll_rad();
+    in.pitch_rad = attitude.pitch_rad();
+    in.height_m = height.height_m();
+    in.height_rate_m_s = height.rate_m_s();
+    sum += current.update(in).elevator_rad;
+  }
   return bad + (sum > 1e6f ? 1 : 0);
 }
