@@ -124,10 +124,13 @@ BENCHMARK(BM_ours_remap_x2_multitap_avx2)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ours_remap_x2_singletap_avx2)->Unit(benchmark::kMicrosecond);
 #endif
 
+template <typename Backend = beeline::scharr_backend::Default>
 void scharr_pair(const std::vector<std::uint8_t>& f, const std::vector<std::uint8_t>& r, std::vector<std::uint8_t>& gf,
                  std::vector<std::uint8_t>& gr) {
-  beeline::Status s1 = beeline::scharr_u8(view_of(f, out_w, out_h), view_of(gf, out_w, out_h), beeline::Axis::y, 2);
-  beeline::Status s2 = beeline::scharr_u8(view_of(r, out_w, out_h), view_of(gr, out_w, out_h), beeline::Axis::y, 2);
+  beeline::Status s1 =
+      beeline::scharr_u8<Backend>(view_of(f, out_w, out_h), view_of(gf, out_w, out_h), beeline::Axis::y, 2);
+  beeline::Status s2 =
+      beeline::scharr_u8<Backend>(view_of(r, out_w, out_h), view_of(gr, out_w, out_h), beeline::Axis::y, 2);
   benchmark::DoNotOptimize(s1);
   benchmark::DoNotOptimize(s2);
   benchmark::DoNotOptimize(gf.data());
@@ -140,6 +143,13 @@ void BM_ours_scharr_u8_x2(benchmark::State& state) {
   for (auto _ : state) scharr_pair(ref->rem_front, ref->rem_rear, gf, gr);
 }
 BENCHMARK(BM_ours_scharr_u8_x2)->Unit(benchmark::kMicrosecond);
+
+// The scalar specification, for the backend's ratio.
+void BM_ours_scharr_u8_x2_scalar(benchmark::State& state) {
+  std::vector<std::uint8_t> gf(static_cast<std::size_t>(out_w) * out_h), gr(gf.size());
+  for (auto _ : state) scharr_pair<beeline::scharr_backend::Scalar>(ref->rem_front, ref->rem_rear, gf, gr);
+}
+BENCHMARK(BM_ours_scharr_u8_x2_scalar)->Unit(benchmark::kMicrosecond);
 
 // The int16 output alone (the like-for-like of cv::Scharr CV_16S without conversion).
 void BM_ours_scharr_s16_x2(benchmark::State& state) {

@@ -1,5 +1,6 @@
 // 3x3 Scharr derivative, scalar integer code. This is the specification that
-// the SIMD backends must match bit for bit.
+// the SIMD backends (filter/scharr_sse2.hpp, filter/scharr_neon.hpp) must
+// match bit for bit.
 //
 // Axis::y (the coaxial matching axis) is the derivative along the row index k:
 //     [-3 -10 -3]
@@ -14,6 +15,14 @@
 // can stream an image through a three-row ring buffer (scharr_row_*), or
 // compute a band of rows of a whole image (scharr_rows, scharr_u8_rows).
 // dst must not overlap src: each output row reads the source row below it.
+//
+// Backends. A backend computes the first interior columns of a row,
+// [1, x) for the x it returns, and the scalar code here the rest and the two
+// border columns. Each kernel takes it as a template parameter,
+// scharr_backend::Default (core/target.hpp's choice) unless named: Sse2 on
+// x86 (AVX2 builds too: at 8 columns a step the kernel already runs at about
+// a byte per cycle), Neon on AArch64 and ARMv7-A with NEON, and Scalar, whose
+// call does nothing, elsewhere (the Cortex-M builds).
 #pragma once
 
 #include <cstddef>
@@ -21,8 +30,35 @@
 
 #include "beeline/core/image.hpp"
 #include "beeline/core/status.hpp"
+#include "beeline/core/target.hpp"
+#include "beeline/filter/scharr_neon.hpp"
+#include "beeline/filter/scharr_sse2.hpp"
 
 namespace beeline {
+
+namespace scharr_backend {
+
+// The specification alone: the row calls do nothing.
+struct Scalar {
+  static constexpr Target target = Target::scalar;
+  static int row_s16(const std::uint8_t*, const std::uint8_t*, const std::uint8_t*, int, Axis, std::int16_t*) noexcept {
+    return 1;
+  }
+  static int row_u8(const std::uint8_t*, const std::uint8_t*, const std::uint8_t*, int, Axis, int,
+                    std::uint8_t*) noexcept {
+    return 1;
+  }
+};
+
+#if BEELINE_TARGET_AVX2 || BEELINE_TARGET_SSE2
+using Default = Sse2;
+#elif BEELINE_TARGET_NEON
+using Default = Neon;
+#else
+using Default = Scalar;
+#endif
+
+}  // namespace scharr_backend
 
 namespace detail {
 
@@ -38,17 +74,18 @@ inline int scharr_at(const std::uint8_t* above, const std::uint8_t* centre, cons
          3 * (int{below[xr]} - int{below[xl]});
 }
 
-// Runs `store(x, g)` for every column of one output row. The border columns
-// are resolved apart from the interior loop, which has no branches on x.
+// Runs `store(x, g)` for every column of one output row but the interior
+// columns [1, x_begin), which a backend has done. The border columns are
+// resolved apart from the interior loop, which has no branches on x.
 template <typename Store>
 inline void scharr_row_apply(const std::uint8_t* above, const std::uint8_t* centre, const std::uint8_t* below,
-                             int width, Axis axis, Store store) noexcept {
+                             int width, Axis axis, int x_begin, Store store) noexcept {
   if (width == 1) {
     store(0, scharr_at(above, centre, below, 0, 0, 0, axis));
     return;
   }
   store(0, scharr_at(above, centre, below, 1, 0, 1, axis));
-  for (int x = 1; x < width - 1; ++x) store(x, scharr_at(above, centre, below, x - 1, x, x + 1, axis));
+  for (int x = x_begin; x < width - 1; ++x) store(x, scharr_at(above, centre, below, x - 1, x, x + 1, axis));
   store(width - 1, scharr_at(above, centre, below, width - 2, width - 1, width - 2, axis));
 }
 
@@ -95,51 +132,60 @@ constexpr std::uint8_t scharr_to_u8(int g, int shift) noexcept { return detail::
 // One output row from three source rows of `width` pixels: the row above, the
 // row itself and the row below (for the image's first or last row, pass the
 // reflect-101 neighbour, i.e. row 1 or row height - 2, or the row itself if
-// the image has one row). No argument checks: this is the inner kernel.
+// the image has one row). No argument checks: this is the inner kernel
+// (width >= 1, axis x or y, shift 0..8).
+template <typename Backend = scharr_backend::Default>
 inline void scharr_row_s16(const std::uint8_t* above, const std::uint8_t* centre, const std::uint8_t* below,
                            int width, Axis axis, std::int16_t* out) noexcept {
-  detail::scharr_row_apply(above, centre, below, width, axis,
+  const int x_begin = Backend::row_s16(above, centre, below, width, axis, out);
+  detail::scharr_row_apply(above, centre, below, width, axis, x_begin,
                            [out](int x, int g) noexcept { out[x] = static_cast<std::int16_t>(g); });
 }
 
+template <typename Backend = scharr_backend::Default>
 inline void scharr_row_u8(const std::uint8_t* above, const std::uint8_t* centre, const std::uint8_t* below, int width,
                           Axis axis, int shift, std::uint8_t* out) noexcept {
-  detail::scharr_row_apply(above, centre, below, width, axis,
+  const int x_begin = Backend::row_u8(above, centre, below, width, axis, shift, out);
+  detail::scharr_row_apply(above, centre, below, width, axis, x_begin,
                            [out, shift](int x, int g) noexcept { out[x] = detail::scharr_to_u8(g, shift); });
 }
 
 // Output rows [row_begin, row_end) of the Scharr derivative of the whole
 // image src (rows outside the band are read as neighbours, not written).
+template <typename Backend = scharr_backend::Default>
 inline Status scharr_rows(ImageView<const std::uint8_t> src, ImageView<std::int16_t> dst, int row_begin, int row_end,
                           Axis axis = Axis::y) noexcept {
   if (Status s = detail::scharr_check(src, dst, axis, row_begin, row_end); s != Status::ok) return s;
   for (int y = row_begin; y < row_end; ++y) {
-    scharr_row_s16(src.row(detail::reflect101_prev(y, src.height)), src.row(y),
+    scharr_row_s16<Backend>(src.row(detail::reflect101_prev(y, src.height)), src.row(y),
                    src.row(detail::reflect101_next(y, src.height)), src.width, axis, dst.row(y));
   }
   return Status::ok;
 }
 
+template <typename Backend = scharr_backend::Default>
 inline Status scharr_u8_rows(ImageView<const std::uint8_t> src, ImageView<std::uint8_t> dst, int row_begin,
                              int row_end, Axis axis = Axis::y, int shift = scharr_default_shift) noexcept {
   if (Status s = detail::scharr_check(src, dst, axis, row_begin, row_end); s != Status::ok) return s;
   if (!scharr_shift_valid(shift)) return Status::bad_parameter;
   for (int y = row_begin; y < row_end; ++y) {
-    scharr_row_u8(src.row(detail::reflect101_prev(y, src.height)), src.row(y),
+    scharr_row_u8<Backend>(src.row(detail::reflect101_prev(y, src.height)), src.row(y),
                   src.row(detail::reflect101_next(y, src.height)), src.width, axis, shift, dst.row(y));
   }
   return Status::ok;
 }
 
 // The whole image; bit-exact with cv::Scharr(src, dst, CV_16S, axis == x, axis == y).
+template <typename Backend = scharr_backend::Default>
 inline Status scharr(ImageView<const std::uint8_t> src, ImageView<std::int16_t> dst, Axis axis = Axis::y) noexcept {
-  return scharr_rows(src, dst, 0, src.height, axis);
+  return scharr_rows<Backend>(src, dst, 0, src.height, axis);
 }
 
 // The whole image, scaled to 8 bits for the SAD matcher (see scharr_to_u8).
+template <typename Backend = scharr_backend::Default>
 inline Status scharr_u8(ImageView<const std::uint8_t> src, ImageView<std::uint8_t> dst, Axis axis = Axis::y,
                         int shift = scharr_default_shift) noexcept {
-  return scharr_u8_rows(src, dst, 0, src.height, axis, shift);
+  return scharr_u8_rows<Backend>(src, dst, 0, src.height, axis, shift);
 }
 
 }  // namespace beeline

@@ -1,0 +1,80 @@
+// SSE2 backend of the Scharr kernel (filter/scharr.hpp): the interior columns
+// of one output row, 8 at a time, one 16-bit lane per column. Each lane
+// computes the specification's sum, |g| <= 4080, in 16 bits; the 8-bit
+// output adds the rounding and shifts arithmetically (|g| + 128 fits), adds
+// 128 and narrows with unsigned saturation, which is the specification's
+// clamp to 0..255. Bit-exact with the scalar code (tests/scharr_simd_test.cpp).
+//
+// Compiled on x86 with g++ or clang whatever the build's -m flags (function
+// target attributes), so that the tests can run it beside the scalar code.
+#pragma once
+
+#include <cstdint>
+
+#include "beeline/core/image.hpp"
+#include "beeline/core/target.hpp"
+
+#if BEELINE_HAVE_X86_BACKENDS
+#include <emmintrin.h>
+
+#define BEELINE_SCHARR_SSE2_FN inline __attribute__((target("sse2")))
+
+namespace beeline {
+namespace scharr_backend {
+namespace sse2_ops {
+
+// 8 bytes at p, widened to 16-bit lanes.
+BEELINE_SCHARR_SSE2_FN __m128i load8(const std::uint8_t* p) {
+  return _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)), _mm_setzero_si128());
+}
+
+// The gradient of columns x .. x + 7 (reads columns x - 1 .. x + 8).
+BEELINE_SCHARR_SSE2_FN __m128i gradient(const std::uint8_t* a, const std::uint8_t* c, const std::uint8_t* b, int x,
+                                        Axis axis) {
+  const __m128i three = _mm_set1_epi16(3), ten = _mm_set1_epi16(10);
+  if (axis == Axis::y) {
+    const __m128i dl = _mm_sub_epi16(load8(b + x - 1), load8(a + x - 1));
+    const __m128i dc = _mm_sub_epi16(load8(b + x), load8(a + x));
+    const __m128i dr = _mm_sub_epi16(load8(b + x + 1), load8(a + x + 1));
+    return _mm_add_epi16(_mm_mullo_epi16(_mm_add_epi16(dl, dr), three), _mm_mullo_epi16(dc, ten));
+  }
+  const __m128i da = _mm_sub_epi16(load8(a + x + 1), load8(a + x - 1));
+  const __m128i dc = _mm_sub_epi16(load8(c + x + 1), load8(c + x - 1));
+  const __m128i db = _mm_sub_epi16(load8(b + x + 1), load8(b + x - 1));
+  return _mm_add_epi16(_mm_mullo_epi16(_mm_add_epi16(da, db), three), _mm_mullo_epi16(dc, ten));
+}
+
+}  // namespace sse2_ops
+
+struct Sse2 {
+  static constexpr Target target = Target::sse2;
+
+  // Columns [1, returned) of the row; the caller does the rest.
+  BEELINE_SCHARR_SSE2_FN static int row_s16(const std::uint8_t* a, const std::uint8_t* c, const std::uint8_t* b,
+                                            int width, Axis axis, std::int16_t* out) noexcept {
+    int x = 1;
+    for (; x + 9 <= width; x += 8)
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x), sse2_ops::gradient(a, c, b, x, axis));
+    return x;
+  }
+
+  BEELINE_SCHARR_SSE2_FN static int row_u8(const std::uint8_t* a, const std::uint8_t* c, const std::uint8_t* b,
+                                           int width, Axis axis, int shift, std::uint8_t* out) noexcept {
+    const __m128i rounding = _mm_set1_epi16(static_cast<short>(shift > 0 ? 1 << (shift - 1) : 0));
+    const __m128i count = _mm_cvtsi32_si128(shift);
+    const __m128i bias = _mm_set1_epi16(128);
+    int x = 1;
+    for (; x + 9 <= width; x += 8) {
+      const __m128i g = sse2_ops::gradient(a, c, b, x, axis);
+      const __m128i v = _mm_add_epi16(_mm_sra_epi16(_mm_add_epi16(g, rounding), count), bias);
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(out + x), _mm_packus_epi16(v, v));
+    }
+    return x;
+  }
+};
+
+}  // namespace scharr_backend
+}  // namespace beeline
+
+#undef BEELINE_SCHARR_SSE2_FN
+#endif  // BEELINE_HAVE_X86_BACKENDS
