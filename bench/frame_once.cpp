@@ -11,9 +11,10 @@
 // (inclusive Ir of each stage / N = instructions per frame), or total Ir of
 // N = 11 minus N = 1, divided by 10. Stages: remap x2 (multi-tap default, or
 // single-tap with the argument "single"), scharr_u8 x2, match (bidirectional,
-// or one-way with "oneway"). Remap and match run the build's default backends,
-// or the one named by the argument "scalar", "sse2", "avx2" or "neon"
-// (remap/remap.hpp, stereo/sad.hpp); "remap=NAME" sets the remap's alone.
+// or one-way with "oneway"). Remap, Scharr and match run the build's default
+// backends, or the one named by the argument "scalar", "sse2", "avx2" or
+// "neon" (remap/remap.hpp, filter/scharr.hpp, stereo/sad.hpp; Scharr has no
+// AVX2 backend, "avx2" runs its SSE2 one); "remap=NAME" sets the remap's alone.
 //
 // ARM (cross builds, no callgrind): with "only=remap", "only=scharr" or
 // "only=match" the loop runs that stage alone, on the reference frame's
@@ -77,6 +78,31 @@ int (*remap_named(const char* name))(const beeline::RemapTableView&, const bench
   return nullptr;
 }
 
+// The Scharr pair with one backend (filter/scharr.hpp).
+template <typename Backend>
+int scharr_with() {
+  using bench::view_of;
+  const beeline::Status s1 =
+      beeline::scharr_u8<Backend>(view_of(f, bench::out_w, bench::out_h), view_of(gf, bench::out_w, bench::out_h));
+  const beeline::Status s2 =
+      beeline::scharr_u8<Backend>(view_of(r, bench::out_w, bench::out_h), view_of(gr, bench::out_w, bench::out_h));
+  return static_cast<int>(s1) | static_cast<int>(s2);
+}
+
+int (*scharr_chosen)() = scharr_with<beeline::scharr_backend::Default>;
+
+// The Scharr backend named `name`, or null if this build has none of that name.
+int (*scharr_named(const char* name))() {
+  if (std::strcmp(name, "scalar") == 0) return scharr_with<beeline::scharr_backend::Scalar>;
+#if BEELINE_HAVE_X86_BACKENDS
+  if (std::strcmp(name, "sse2") == 0 || std::strcmp(name, "avx2") == 0) return scharr_with<beeline::scharr_backend::Sse2>;
+#endif
+#if BEELINE_HAVE_NEON_BACKEND
+  if (std::strcmp(name, "neon") == 0) return scharr_with<beeline::scharr_backend::Neon>;
+#endif
+  return nullptr;
+}
+
 }  // namespace
 
 extern "C" {
@@ -85,12 +111,7 @@ __attribute__((noinline)) int beeline_stage_remap(const beeline::RemapTableView*
   return remap_chosen(*t, *ref);
 }
 
-__attribute__((noinline)) int beeline_stage_scharr() {
-  using bench::view_of;
-  const beeline::Status s1 = beeline::scharr_u8(view_of(f, bench::out_w, bench::out_h), view_of(gf, bench::out_w, bench::out_h));
-  const beeline::Status s2 = beeline::scharr_u8(view_of(r, bench::out_w, bench::out_h), view_of(gr, bench::out_w, bench::out_h));
-  return static_cast<int>(s1) | static_cast<int>(s2);
-}
+__attribute__((noinline)) int beeline_stage_scharr() { return scharr_chosen(); }
 
 __attribute__((noinline)) int beeline_stage_match() { return match_chosen(); }
 
@@ -115,6 +136,11 @@ int main(int argc, char** argv) {
   remap_chosen = remap_named(remap_name);
   if (remap_chosen == nullptr) {
     std::fprintf(stderr, "remap backend %s not available here\n", remap_name);
+    return 1;
+  }
+  scharr_chosen = scharr_named(backend);
+  if (scharr_chosen == nullptr) {
+    std::fprintf(stderr, "Scharr backend %s not available here\n", backend);
     return 1;
   }
   const bool only_ok = only == nullptr || std::strcmp(only, "remap") == 0 || std::strcmp(only, "scharr") == 0 ||

@@ -1,7 +1,7 @@
 // NEON backend of the Scharr kernel (filter/scharr.hpp), AArch64 and
-// ARMv7-A: the interior columns of one output row, 8 at a time, one 16-bit
-// lane per column, the same arithmetic as the SSE2 backend (widening
-// subtracts, |g| <= 4080 in 16 bits; for the 8-bit output an arithmetic
+// ARMv7-A: the interior columns of one output row, 16 at a time, one 16-bit
+// lane per column, the same arithmetic as the SSE2 backend (widening adds
+// and subtracts, |g| <= 4080 in 16 bits; for the 8-bit output an arithmetic
 // shift by a negative left shift and a narrowing with unsigned saturation,
 // the specification's clamp). Bit-exact with the scalar code
 // (tests/scharr_simd_test.cpp). Compiled whenever the compiler targets NEON,
@@ -36,30 +36,85 @@ inline int16x8_t gradient(const std::uint8_t* a, const std::uint8_t* c, const st
   return vmlaq_n_s16(vmulq_n_s16(vaddq_s16(da, db), 3), dc, 10);
 }
 
+// The gradient of columns x .. x + 15 (reads columns x - 1 .. x + 16), as
+// two halves: one 16-byte load per row and offset, the widening subtracts
+// on each half.
+inline void gradient16(const std::uint8_t* a, const std::uint8_t* c, const std::uint8_t* b, int x, Axis axis,
+                       int16x8_t& lo, int16x8_t& hi) noexcept {
+  if (axis == Axis::y) {
+    const uint8x16_t bl = vld1q_u8(b + x - 1), bc = vld1q_u8(b + x), br = vld1q_u8(b + x + 1);
+    const uint8x16_t al = vld1q_u8(a + x - 1), ac = vld1q_u8(a + x), ar = vld1q_u8(a + x + 1);
+    const int16x8_t sl = vreinterpretq_s16_u16(vaddl_u8(vget_low_u8(bl), vget_low_u8(br)));
+    const int16x8_t sh = vreinterpretq_s16_u16(vaddl_u8(vget_high_u8(bl), vget_high_u8(br)));
+    const int16x8_t tl = vreinterpretq_s16_u16(vaddl_u8(vget_low_u8(al), vget_low_u8(ar)));
+    const int16x8_t th = vreinterpretq_s16_u16(vaddl_u8(vget_high_u8(al), vget_high_u8(ar)));
+    const int16x8_t cl = vreinterpretq_s16_u16(vsubl_u8(vget_low_u8(bc), vget_low_u8(ac)));
+    const int16x8_t ch = vreinterpretq_s16_u16(vsubl_u8(vget_high_u8(bc), vget_high_u8(ac)));
+    lo = vmlaq_n_s16(vmulq_n_s16(vsubq_s16(sl, tl), 3), cl, 10);
+    hi = vmlaq_n_s16(vmulq_n_s16(vsubq_s16(sh, th), 3), ch, 10);
+    return;
+  }
+  const uint8x16_t al = vld1q_u8(a + x - 1), ar = vld1q_u8(a + x + 1);
+  const uint8x16_t cl8 = vld1q_u8(c + x - 1), cr8 = vld1q_u8(c + x + 1);
+  const uint8x16_t bl = vld1q_u8(b + x - 1), br = vld1q_u8(b + x + 1);
+  const int16x8_t sl = vreinterpretq_s16_u16(vaddl_u8(vget_low_u8(ar), vget_low_u8(br)));
+  const int16x8_t sh = vreinterpretq_s16_u16(vaddl_u8(vget_high_u8(ar), vget_high_u8(br)));
+  const int16x8_t tl = vreinterpretq_s16_u16(vaddl_u8(vget_low_u8(al), vget_low_u8(bl)));
+  const int16x8_t th = vreinterpretq_s16_u16(vaddl_u8(vget_high_u8(al), vget_high_u8(bl)));
+  const int16x8_t dl = vreinterpretq_s16_u16(vsubl_u8(vget_low_u8(cr8), vget_low_u8(cl8)));
+  const int16x8_t dh = vreinterpretq_s16_u16(vsubl_u8(vget_high_u8(cr8), vget_high_u8(cl8)));
+  lo = vmlaq_n_s16(vmulq_n_s16(vsubq_s16(sl, tl), 3), dl, 10);
+  hi = vmlaq_n_s16(vmulq_n_s16(vsubq_s16(sh, th), 3), dh, 10);
+}
+
 }  // namespace neon_ops
 
 struct Neon {
   static constexpr Target target = Target::neon;
 
-  // Columns [1, returned) of the row; the caller does the rest.
+  // Columns [1, returned) of the row; the caller does the rest. Rows of at
+  // least 10 columns are done whole, 16 columns a step (8 below 18 columns):
+  // the last block is moved back to end at the last interior column,
+  // recomputing a few columns with the same values.
   static int row_s16(const std::uint8_t* a, const std::uint8_t* c, const std::uint8_t* b, int width, Axis axis,
                      std::int16_t* out) noexcept {
-    int x = 1;
-    for (; x + 9 <= width; x += 8) vst1q_s16(out + x, neon_ops::gradient(a, c, b, x, axis));
-    return x;
+    if (width < 10) return 1;
+    if (width < 18) {
+      vst1q_s16(out + 1, neon_ops::gradient(a, c, b, 1, axis));
+      vst1q_s16(out + width - 9, neon_ops::gradient(a, c, b, width - 9, axis));
+      return width - 1;
+    }
+    for (int x = 1;; x += 16) {
+      if (x > width - 17) x = width - 17;
+      int16x8_t lo, hi;
+      neon_ops::gradient16(a, c, b, x, axis, lo, hi);
+      vst1q_s16(out + x, lo);
+      vst1q_s16(out + x + 8, hi);
+      if (x == width - 17) return width - 1;
+    }
   }
 
   static int row_u8(const std::uint8_t* a, const std::uint8_t* c, const std::uint8_t* b, int width, Axis axis,
                     int shift, std::uint8_t* out) noexcept {
+    if (width < 10) return 1;
     const int16x8_t rounding = vdupq_n_s16(static_cast<std::int16_t>(shift > 0 ? 1 << (shift - 1) : 0));
     const int16x8_t right = vdupq_n_s16(static_cast<std::int16_t>(-shift));  // vshl by -n: arithmetic >> n
     const int16x8_t bias = vdupq_n_s16(128);
-    int x = 1;
-    for (; x + 9 <= width; x += 8) {
-      const int16x8_t g = neon_ops::gradient(a, c, b, x, axis);
-      vst1_u8(out + x, vqmovun_s16(vaddq_s16(vshlq_s16(vaddq_s16(g, rounding), right), bias)));
+    const auto to_u8 = [&](int16x8_t g) noexcept {
+      return vqmovun_s16(vaddq_s16(vshlq_s16(vaddq_s16(g, rounding), right), bias));
+    };
+    if (width < 18) {
+      vst1_u8(out + 1, to_u8(neon_ops::gradient(a, c, b, 1, axis)));
+      vst1_u8(out + width - 9, to_u8(neon_ops::gradient(a, c, b, width - 9, axis)));
+      return width - 1;
     }
-    return x;
+    for (int x = 1;; x += 16) {
+      if (x > width - 17) x = width - 17;
+      int16x8_t lo, hi;
+      neon_ops::gradient16(a, c, b, x, axis, lo, hi);
+      vst1q_u8(out + x, vcombine_u8(to_u8(lo), to_u8(hi)));
+      if (x == width - 17) return width - 1;
+    }
   }
 };
 
