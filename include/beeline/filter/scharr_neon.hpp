@@ -37,34 +37,26 @@ inline int16x8_t gradient(const std::uint8_t* a, const std::uint8_t* c, const st
 }
 
 // The gradient of columns x .. x + 15 (reads columns x - 1 .. x + 16), as
-// two halves: one 16-byte load per row and offset, the widening subtracts
-// on each half.
+// two halves: one 16-byte load per row and offset, the widening adds and
+// subtracts on each half. Both axes are 3 (p_l + p_r - q_l - q_r) + 10 r:
+// for y the rows below (p) and above (q) at the outer columns, r the centre
+// column's difference; for x the right (p) and left (q) columns of the outer
+// rows, r the centre row's difference.
 inline void gradient16(const std::uint8_t* a, const std::uint8_t* c, const std::uint8_t* b, int x, Axis axis,
                        int16x8_t& lo, int16x8_t& hi) noexcept {
-  if (axis == Axis::y) {
-    const uint8x16_t bl = vld1q_u8(b + x - 1), bc = vld1q_u8(b + x), br = vld1q_u8(b + x + 1);
-    const uint8x16_t al = vld1q_u8(a + x - 1), ac = vld1q_u8(a + x), ar = vld1q_u8(a + x + 1);
-    const int16x8_t sl = vreinterpretq_s16_u16(vaddl_u8(vget_low_u8(bl), vget_low_u8(br)));
-    const int16x8_t sh = vreinterpretq_s16_u16(vaddl_u8(vget_high_u8(bl), vget_high_u8(br)));
-    const int16x8_t tl = vreinterpretq_s16_u16(vaddl_u8(vget_low_u8(al), vget_low_u8(ar)));
-    const int16x8_t th = vreinterpretq_s16_u16(vaddl_u8(vget_high_u8(al), vget_high_u8(ar)));
-    const int16x8_t cl = vreinterpretq_s16_u16(vsubl_u8(vget_low_u8(bc), vget_low_u8(ac)));
-    const int16x8_t ch = vreinterpretq_s16_u16(vsubl_u8(vget_high_u8(bc), vget_high_u8(ac)));
-    lo = vmlaq_n_s16(vmulq_n_s16(vsubq_s16(sl, tl), 3), cl, 10);
-    hi = vmlaq_n_s16(vmulq_n_s16(vsubq_s16(sh, th), 3), ch, 10);
-    return;
-  }
-  const uint8x16_t al = vld1q_u8(a + x - 1), ar = vld1q_u8(a + x + 1);
-  const uint8x16_t cl8 = vld1q_u8(c + x - 1), cr8 = vld1q_u8(c + x + 1);
-  const uint8x16_t bl = vld1q_u8(b + x - 1), br = vld1q_u8(b + x + 1);
-  const int16x8_t sl = vreinterpretq_s16_u16(vaddl_u8(vget_low_u8(ar), vget_low_u8(br)));
-  const int16x8_t sh = vreinterpretq_s16_u16(vaddl_u8(vget_high_u8(ar), vget_high_u8(br)));
-  const int16x8_t tl = vreinterpretq_s16_u16(vaddl_u8(vget_low_u8(al), vget_low_u8(bl)));
-  const int16x8_t th = vreinterpretq_s16_u16(vaddl_u8(vget_high_u8(al), vget_high_u8(bl)));
-  const int16x8_t dl = vreinterpretq_s16_u16(vsubl_u8(vget_low_u8(cr8), vget_low_u8(cl8)));
-  const int16x8_t dh = vreinterpretq_s16_u16(vsubl_u8(vget_high_u8(cr8), vget_high_u8(cl8)));
-  lo = vmlaq_n_s16(vmulq_n_s16(vsubq_s16(sl, tl), 3), dl, 10);
-  hi = vmlaq_n_s16(vmulq_n_s16(vsubq_s16(sh, th), 3), dh, 10);
+  const bool y = axis == Axis::y;
+  const uint8x16_t pl = vld1q_u8(y ? b + x - 1 : a + x + 1), pr = vld1q_u8(b + x + 1);
+  const uint8x16_t ql = vld1q_u8(a + x - 1), qr = vld1q_u8(y ? a + x + 1 : b + x - 1);
+  const uint8x16_t rp = vld1q_u8(y ? b + x : c + x + 1), rq = vld1q_u8(y ? a + x : c + x - 1);
+  const auto s16 = [](uint16x8_t v) noexcept { return vreinterpretq_s16_u16(v); };
+  const int16x8_t s_lo = vsubq_s16(s16(vaddl_u8(vget_low_u8(pl), vget_low_u8(pr))),
+                                   s16(vaddl_u8(vget_low_u8(ql), vget_low_u8(qr))));
+  const int16x8_t s_hi = vsubq_s16(s16(vaddl_u8(vget_high_u8(pl), vget_high_u8(pr))),
+                                   s16(vaddl_u8(vget_high_u8(ql), vget_high_u8(qr))));
+  const int16x8_t r_lo = s16(vsubl_u8(vget_low_u8(rp), vget_low_u8(rq)));
+  const int16x8_t r_hi = s16(vsubl_u8(vget_high_u8(rp), vget_high_u8(rq)));
+  lo = vmlaq_n_s16(vmulq_n_s16(s_lo, 3), r_lo, 10);
+  hi = vmlaq_n_s16(vmulq_n_s16(s_hi, 3), r_hi, 10);
 }
 
 }  // namespace neon_ops
