@@ -288,3 +288,24 @@ TEST(PidQ16, BadConfigurationAndSaturation) {
 }
 
 }  // namespace
+
+// The fade factor's exp(-x), from basic arithmetic alone (the same bits on
+// every target), against the C library's.
+TEST(Pid, ExpNegMatchesTheLibrary) {
+  double worst_d = 0, worst_f = 0;
+  for (int i = 0; i <= 4000; ++i) {
+    const double x = i * 0.001;  // 0 to 4 (the fades have dt / fade below 1)
+    const double ref = std::exp(-x);
+    worst_d = std::max(worst_d, std::fabs(beeline::exp_neg(x) - ref) / ref);
+    const float xf = static_cast<float>(x);
+    const double reff = std::exp(-static_cast<double>(xf));
+    worst_f = std::max(worst_f, std::fabs(static_cast<double>(beeline::exp_neg(xf)) - reff) / reff);
+  }
+  std::printf("exp_neg: worst relative error %.2e (double), %.2e (float)\n", worst_d, worst_f);
+  EXPECT_LT(worst_d, 1e-14);
+  EXPECT_LT(worst_f, 2e-6);  // x up to 4: three squarings of a float
+  EXPECT_EQ(beeline::exp_neg(0.0), 1.0);
+  EXPECT_EQ(beeline::exp_neg(-1.0), 1.0);
+  EXPECT_EQ(beeline::exp_neg(NAN), 1.0);
+  EXPECT_EQ(beeline::exp_neg(100.0), 0.0);
+}

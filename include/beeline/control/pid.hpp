@@ -87,6 +87,29 @@ Status check_pid_gains(const PidGains<T>& g, T dt_s) noexcept {
   return Status::ok;
 }
 
+// exp(-x) for x >= 0 from + - * and / alone, so that configure() gives the
+// same factor on every target: the C libraries' expf differ in the last bits
+// (newlib's single-precision one on the Cortex-M4F against glibc's), and the
+// firmware is checked bit for bit against its host twin. x is halved below
+// 1/2, the Taylor series to the 16th power (the rest under 1e-19) is summed
+// in nested form, and the result squared back once per halving: a few ulp of
+// exp(-x) for the fades' x = dt / fade below 1, more for large x (each
+// squaring doubles the relative error).
+template <typename T>
+constexpr T exp_neg(T x) noexcept {
+  if (!(x > T(0))) return T(1);  // also NaN: no fade
+  if (x > T(80)) return T(0);    // below the smallest float
+  int halvings = 0;
+  while (x > T(0.5f)) {
+    x = x * T(0.5f);
+    ++halvings;
+  }
+  T e = T(1);
+  for (int n = 16; n >= 1; --n) e = T(1) - x * e / T(n);
+  for (int i = 0; i < halvings; ++i) e = e * e;
+  return e;
+}
+
 template <typename T>
 class Pid {
  public:
@@ -102,7 +125,7 @@ class Pid {
     const T lo = g.output_min < T(0) ? -g.output_min : g.output_min;
     const T hi = g.output_max < T(0) ? -g.output_max : g.output_max;
     ilim_ = g.integral_limit > T(0) ? g.integral_limit : (lo > hi ? lo : hi);
-    fade_ = g.transfer_fade_s > T(0) ? std::exp(-dt_s / g.transfer_fade_s) : T(0);
+    fade_ = g.transfer_fade_s > T(0) ? exp_neg(dt_s / g.transfer_fade_s) : T(0);
     configured_ = true;
     reset();
     return Status::ok;

@@ -56,7 +56,7 @@ class PidQ16 {
     configured_ = false;
     if (Status s = check_pid_gains(g, dt_s); s != Status::ok) return s;
     const float kt = g.back_calculation_per_s > 0.0f ? g.back_calculation_per_s : 0.1f / dt_s;
-    const float fade = g.transfer_fade_s > 0.0f ? std::exp(-dt_s / g.transfer_fade_s) : 0.0f;
+    const float fade = g.transfer_fade_s > 0.0f ? exp_neg(dt_s / g.transfer_fade_s) : 0.0f;
     const float coefs[] = {g.kp, g.ki_per_s * dt_s, g.kd_s, dt_s / (g.derivative_filter_s + dt_s), kt * dt_s, fade};
     for (float c : coefs)
       if (!(std::fabs(c) < 127.0f)) return Status::too_large;
