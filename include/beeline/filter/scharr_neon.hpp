@@ -25,15 +25,15 @@ inline int16x8_t diff8(const std::uint8_t* p, const std::uint8_t* q) noexcept {
   return vreinterpretq_s16_u16(vsubl_u8(vld1_u8(p), vld1_u8(q)));
 }
 
-// The gradient of columns x .. x + 7 (reads columns x - 1 .. x + 8).
+// The gradient of columns x .. x + 7 (reads columns x - 1 .. x + 8), the
+// rows and columns chosen as in gradient16 below.
 inline int16x8_t gradient(const std::uint8_t* a, const std::uint8_t* c, const std::uint8_t* b, int x,
                           Axis axis) noexcept {
-  if (axis == Axis::y) {
-    const int16x8_t dl = diff8(b + x - 1, a + x - 1), dc = diff8(b + x, a + x), dr = diff8(b + x + 1, a + x + 1);
-    return vmlaq_n_s16(vmulq_n_s16(vaddq_s16(dl, dr), 3), dc, 10);
-  }
-  const int16x8_t da = diff8(a + x + 1, a + x - 1), dc = diff8(c + x + 1, c + x - 1), db = diff8(b + x + 1, b + x - 1);
-  return vmlaq_n_s16(vmulq_n_s16(vaddq_s16(da, db), 3), dc, 10);
+  const bool y = axis == Axis::y;
+  const int16x8_t s = vsubq_s16(vreinterpretq_s16_u16(vaddl_u8(vld1_u8(y ? b + x - 1 : a + x + 1), vld1_u8(b + x + 1))),
+                                vreinterpretq_s16_u16(vaddl_u8(vld1_u8(a + x - 1), vld1_u8(y ? a + x + 1 : b + x - 1))));
+  const int16x8_t r = diff8(y ? b + x : c + x + 1, y ? a + x : c + x - 1);
+  return vmlaq_n_s16(vmulq_n_s16(s, 3), r, 10);
 }
 
 // The gradient of columns x .. x + 15 (reads columns x - 1 .. x + 16), as

@@ -28,20 +28,15 @@ BEELINE_SCHARR_SSE2_FN __m128i load8(const std::uint8_t* p) {
   return _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)), _mm_setzero_si128());
 }
 
-// The gradient of columns x .. x + 7 (reads columns x - 1 .. x + 8).
+// The gradient of columns x .. x + 7 (reads columns x - 1 .. x + 8), the
+// rows and columns chosen as in gradient16 below.
 BEELINE_SCHARR_SSE2_FN __m128i gradient(const std::uint8_t* a, const std::uint8_t* c, const std::uint8_t* b, int x,
                                         Axis axis) {
-  const __m128i three = _mm_set1_epi16(3), ten = _mm_set1_epi16(10);
-  if (axis == Axis::y) {
-    const __m128i dl = _mm_sub_epi16(load8(b + x - 1), load8(a + x - 1));
-    const __m128i dc = _mm_sub_epi16(load8(b + x), load8(a + x));
-    const __m128i dr = _mm_sub_epi16(load8(b + x + 1), load8(a + x + 1));
-    return _mm_add_epi16(_mm_mullo_epi16(_mm_add_epi16(dl, dr), three), _mm_mullo_epi16(dc, ten));
-  }
-  const __m128i da = _mm_sub_epi16(load8(a + x + 1), load8(a + x - 1));
-  const __m128i dc = _mm_sub_epi16(load8(c + x + 1), load8(c + x - 1));
-  const __m128i db = _mm_sub_epi16(load8(b + x + 1), load8(b + x - 1));
-  return _mm_add_epi16(_mm_mullo_epi16(_mm_add_epi16(da, db), three), _mm_mullo_epi16(dc, ten));
+  const bool y = axis == Axis::y;
+  const __m128i s = _mm_sub_epi16(_mm_add_epi16(load8(y ? b + x - 1 : a + x + 1), load8(b + x + 1)),
+                                  _mm_add_epi16(load8(a + x - 1), load8(y ? a + x + 1 : b + x - 1)));
+  const __m128i r = _mm_sub_epi16(load8(y ? b + x : c + x + 1), load8(y ? a + x : c + x - 1));
+  return _mm_add_epi16(_mm_mullo_epi16(s, _mm_set1_epi16(3)), _mm_mullo_epi16(r, _mm_set1_epi16(10)));
 }
 
 // The gradient of columns x .. x + 15 (reads columns x - 1 .. x + 16), as
@@ -50,13 +45,13 @@ BEELINE_SCHARR_SSE2_FN void gradient16(const std::uint8_t* a, const std::uint8_t
                                        Axis axis, __m128i& lo, __m128i& hi) {
   const __m128i z = _mm_setzero_si128(), three = _mm_set1_epi16(3), ten = _mm_set1_epi16(10);
   const auto ld = [](const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
-  // Rows (p, q) summed at the outer columns, r the centre difference: 3 (p - q) + 10 r.
-  __m128i pl, pr, ql, qr, rp, rq;
-  if (axis == Axis::y) {
-    pl = ld(b + x - 1), pr = ld(b + x + 1), ql = ld(a + x - 1), qr = ld(a + x + 1), rp = ld(b + x), rq = ld(a + x);
-  } else {
-    pl = ld(a + x + 1), pr = ld(b + x + 1), ql = ld(a + x - 1), qr = ld(b + x - 1), rp = ld(c + x + 1), rq = ld(c + x - 1);
-  }
+  // 3 (p_l + p_r - q_l - q_r) + 10 r: for y the rows below (p) and above (q)
+  // at the outer columns, r the centre column's difference; for x the right
+  // (p) and left (q) columns of the outer rows, r the centre row's difference.
+  const bool y = axis == Axis::y;
+  const __m128i pl = ld(y ? b + x - 1 : a + x + 1), pr = ld(b + x + 1);
+  const __m128i ql = ld(a + x - 1), qr = ld(y ? a + x + 1 : b + x - 1);
+  const __m128i rp = ld(y ? b + x : c + x + 1), rq = ld(y ? a + x : c + x - 1);
   const __m128i s_lo = _mm_sub_epi16(_mm_add_epi16(_mm_unpacklo_epi8(pl, z), _mm_unpacklo_epi8(pr, z)),
                                      _mm_add_epi16(_mm_unpacklo_epi8(ql, z), _mm_unpacklo_epi8(qr, z)));
   const __m128i s_hi = _mm_sub_epi16(_mm_add_epi16(_mm_unpackhi_epi8(pl, z), _mm_unpackhi_epi8(pr, z)),

@@ -313,9 +313,8 @@ struct FlightRecord {
   // What the controller saw (the latest estimate) and did.
   bool vision_fresh = false, vision_valid = false;
   double est_roll_rad = NAN, est_pitch_rad = NAN, est_height_m = NAN;  // the latest frame's
-  double est_cylinder_radius_m = NAN;                                  // the latest frame's (inf: clear)
   // What the loops flew on: the latest frame's, or with current_estimate that carried to now.
-  double flown_roll_rad = NAN, flown_pitch_rad = NAN, flown_height_m = NAN, flown_height_rate_m_s = NAN;
+  double flown_roll_rad = NAN, flown_pitch_rad = NAN, flown_height_m = NAN;
   double imu_p_rad_s = 0, imu_q_rad_s = 0;
   double aileron_cmd_rad = 0, elevator_cmd_rad = 0, aileron_rad = 0, elevator_rad = 0;
   double height_setpoint_m = NAN, pitch_command_rad = NAN;
@@ -527,12 +526,10 @@ inline FlightResult fly(const TerrainScene& scene, const MeasureFn& measure, con
     r.est_roll_rad = latest.roll_rad;
     r.est_pitch_rad = latest.pitch_rad;
     r.est_height_m = latest.height_m;
-    r.est_cylinder_radius_m = latest.clearance_valid ? latest.cylinder_radius_m : NAN;
     if (in.vision_valid) {
       r.flown_roll_rad = in.roll_rad;
       r.flown_pitch_rad = in.pitch_rad;
       r.flown_height_m = in.height_m;
-      if (current) r.flown_height_rate_m_s = in.height_rate_m_s;
     }
     r.imu_p_rad_s = imu.p;
     r.imu_q_rad_s = imu.q;
