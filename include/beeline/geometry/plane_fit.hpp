@@ -39,6 +39,15 @@
 // b_* Q18 (Q4 * Q14), dd Q8; the sums are exact, so the fixed-point result is
 // the exact least-squares fit of the quantised rays and disparities, rounded
 // only by the final conversion to T.
+//
+// Backends. The scalar loop of plane_detail::accumulate is the
+// specification; a backend sums the first columns of each row, [0, x) for
+// the x it returns, into the row's sums, and the scalar loop the rest.
+// accumulate_plane_sums and accumulate_plane_sums_predicted take it as a
+// template parameter, plane_fit_backend::Default (core/target.hpp's choice)
+// unless named: Sse2 on x86 (AVX2 builds too), Neon on AArch64 and ARMv7-A
+// with NEON, and Scalar, which does no column, elsewhere (the Cortex-M builds).
+// The sums are exact integers, so every backend gives the same bits.
 #pragma once
 
 #include <cmath>
@@ -47,7 +56,11 @@
 #include "beeline/core/fixed_point.hpp"
 #include "beeline/core/image.hpp"
 #include "beeline/core/status.hpp"
+#include "beeline/core/target.hpp"
 #include "beeline/geometry/mat3.hpp"
+#include "beeline/geometry/plane_fit_neon.hpp"
+#include "beeline/geometry/plane_fit_row.hpp"
+#include "beeline/geometry/plane_fit_sse2.hpp"
 #include "beeline/geometry/rays.hpp"
 
 namespace beeline {
@@ -93,6 +106,28 @@ constexpr T plane_pivot_tolerance() noexcept {
   return T(1e-5f);
 }
 
+namespace plane_fit_backend {
+
+// The specification alone: the row calls do no column.
+struct Scalar {
+  static constexpr Target target = Target::scalar;
+  static int row(const std::int16_t*, const std::int16_t*, const std::int16_t*, int, RowSums&) noexcept { return 0; }
+  static int row_predicted(const std::int16_t*, const std::int16_t*, const std::int16_t*, const std::int32_t*,
+                           std::int32_t, int, RowSums&) noexcept {
+    return 0;
+  }
+};
+
+#if BEELINE_TARGET_AVX2 || BEELINE_TARGET_SSE2
+using Default = Sse2;
+#elif BEELINE_TARGET_NEON
+using Default = Neon;
+#else
+using Default = Scalar;
+#endif
+
+}  // namespace plane_fit_backend
+
 namespace plane_detail {
 
 template <int MaxW, int MaxH>
@@ -107,20 +142,24 @@ Status check_inputs(const ImageView<const disparity_q4>& disp, const RayTable<Ma
 }
 
 // The pass, for any per-pixel selection keep(d, c, k) -> bool (d >= 0 given).
-template <int MaxW, int MaxH, typename Keep>
+// vector(row, k, sums) -> x sums the row's columns [0, x) with the same
+// selection (a backend's row call); the scalar loop does the rest.
+template <int MaxW, int MaxH, typename Keep, typename Vector>
 void accumulate(const ImageView<const disparity_q4>& disp, const RayTable<MaxW, MaxH>& rays, Keep keep,
-                PlaneSums& out) noexcept {
+                Vector vector, PlaneSums& out) noexcept {
   PlaneSums t;
   const std::int16_t* sn = rays.sin_q14;
   const std::int16_t* cs = rays.cos_q14;
   for (int k = 0; k < disp.height; ++k) {
     const disparity_q4* row = disp.row(k);
-    std::int32_t n = 0, S = 0, C = 0, Dk = 0;
-    std::int64_t SS = 0, SC = 0, CC = 0, DS = 0, DC = 0, DD = 0;
+    plane_fit_backend::RowSums v;
+    const int c_begin = vector(row, k, v);
+    std::int32_t n = v.n, S = v.s, C = v.c, Dk = v.d;
+    std::int64_t SS = v.ss, SC = v.sc, CC = v.cc, DS = v.ds, DC = v.dc, DD = v.dd;
     // Branch-free: an unused pixel contributes through a zero mask, so the
     // loop has no data-dependent branch and vectorises (the products are
     // formed in int32, exact by the bounds above, then widened).
-    for (int c = 0; c < disp.width; ++c) {
+    for (int c = c_begin; c < disp.width; ++c) {
       const std::int32_t d = row[c];
       const std::int32_t m = -static_cast<std::int32_t>(d >= 0 && keep(d, c, k));  // all ones or zero
       const std::int32_t s = sn[c] & m, co = cs[c] & m, dm = d & m;
@@ -153,6 +192,13 @@ void accumulate(const ImageView<const disparity_q4>& disp, const RayTable<MaxW, 
   out = t;
 }
 
+// The pass with the scalar loop alone (selections no backend has, as RANSAC's).
+template <int MaxW, int MaxH, typename Keep>
+void accumulate(const ImageView<const disparity_q4>& disp, const RayTable<MaxW, MaxH>& rays, Keep keep,
+                PlaneSums& out) noexcept {
+  accumulate(disp, rays, keep, [](const disparity_q4*, int, plane_fit_backend::RowSums&) noexcept { return 0; }, out);
+}
+
 // Predictions beyond +-2^20 (Q4) are never within reach of a disparity
 // (< 2^15), so they are clamped before rounding (no out-of-range lround).
 template <typename T>
@@ -173,11 +219,17 @@ void predict_q4(const RayTable<MaxW, MaxH>& rays, const T q[3], std::int32_t* ro
 }  // namespace plane_detail
 
 // One pass over the map: every valid disparity (d >= 0) is used.
-template <int MaxW, int MaxH>
+template <typename Backend = plane_fit_backend::Default, int MaxW, int MaxH>
 Status accumulate_plane_sums(ImageView<const disparity_q4> disp, const RayTable<MaxW, MaxH>& rays,
                              PlaneSums& out) noexcept {
   if (Status s = plane_detail::check_inputs(disp, rays); s != Status::ok) return s;
-  plane_detail::accumulate(disp, rays, [](std::int32_t, int, int) { return true; }, out);
+  const int w = disp.width;
+  plane_detail::accumulate(
+      disp, rays, [](std::int32_t, int, int) { return true; },
+      [&](const disparity_q4* row, int, plane_fit_backend::RowSums& v) {
+        return Backend::row(row, rays.sin_q14, rays.cos_q14, w, v);
+      },
+      out);
   return Status::ok;
 }
 
@@ -300,7 +352,7 @@ struct PlaneFitParams {
 };
 
 // The valid pixels with predicted q . f >= min_px, accumulated exactly.
-template <typename T, int MaxW, int MaxH>
+template <typename Backend = plane_fit_backend::Default, typename T, int MaxW, int MaxH>
 Status accumulate_plane_sums_predicted(ImageView<const disparity_q4> disp, const RayTable<MaxW, MaxH>& rays,
                                        const T q[3], T min_px, PlaneSums& out) noexcept {
   if (Status s = plane_detail::check_inputs(disp, rays); s != Status::ok) return s;
@@ -310,7 +362,14 @@ Status accumulate_plane_sums_predicted(ImageView<const disparity_q4> disp, const
   std::int32_t col_q4[MaxW];
   plane_detail::predict_q4(rays, q, row_q4, col_q4);
   const std::int32_t lo = plane_detail::to_q4_clamped(min_px);
-  plane_detail::accumulate(disp, rays, [&](std::int32_t, int c, int k) { return row_q4[k] + col_q4[c] >= lo; }, out);
+  // The predictions and lo are within +-2^20, so the backends' col_q4[c] >= lo - row_q4[k] is the same test.
+  const int w = disp.width;
+  plane_detail::accumulate(
+      disp, rays, [&](std::int32_t, int c, int k) { return row_q4[k] + col_q4[c] >= lo; },
+      [&](const disparity_q4* row, int k, plane_fit_backend::RowSums& v) {
+        return Backend::row_predicted(row, rays.sin_q14, rays.cos_q14, col_q4, lo - row_q4[k], w, v);
+      },
+      out);
   return Status::ok;
 }
 
