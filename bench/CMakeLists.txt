@@ -4,14 +4,19 @@
 #
 #   cmake --preset bench && cmake --build --preset bench -j2
 #   build/bench/bench/beeline_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-# Cross builds (cmake/toolchains/*): only beeline_frame_once, whose instructions
-# are counted under qemu-user (tools/qemu-insn-count); no Google Benchmark or
-# OpenCV for the target.
+# Cross builds (cmake/toolchains/*): only beeline_frame_once and
+# beeline_fit_once, whose instructions are counted under qemu-user
+# (tools/qemu-insn-count); no Google Benchmark or OpenCV for the target.
+# beeline_fit_once: the plane fit's accumulation pass N times (fit_once.cpp).
 if(CMAKE_CROSSCOMPILING)
   find_package(Eigen3 3.3 REQUIRED CONFIG NO_MODULE)
   add_executable(beeline_frame_once frame_once.cpp)
   target_link_libraries(beeline_frame_once PRIVATE beeline::beeline Eigen3::Eigen)
   target_compile_options(beeline_frame_once PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Wshadow -g)
+  add_executable(beeline_fit_once fit_once.cpp)
+  target_link_libraries(beeline_fit_once PRIVATE beeline::beeline)
+  target_include_directories(beeline_fit_once PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # plane_synth.hpp
+  target_compile_options(beeline_fit_once PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Wshadow -g)
   return()
 endif()
 
@@ -42,6 +47,12 @@ endif()
 add_executable(beeline_frame_once frame_once.cpp)
 target_link_libraries(beeline_frame_once PRIVATE beeline::beeline Eigen3::Eigen)
 target_compile_options(beeline_frame_once PRIVATE ${BEELINE_BENCH_WARNINGS} -g)
+
+# The plane fit's accumulation pass N times, for callgrind (no Google Benchmark).
+add_executable(beeline_fit_once fit_once.cpp)
+target_link_libraries(beeline_fit_once PRIVATE beeline::beeline)
+target_include_directories(beeline_fit_once PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # plane_synth.hpp
+target_compile_options(beeline_fit_once PRIVATE ${BEELINE_BENCH_WARNINGS} -g)
 
 # The plane fits against the chapter's BOBYQA (NLopt: a bench-only dependency, Debian libnlopt-cxx-dev).
 find_package(NLopt CONFIG QUIET)

@@ -4,7 +4,8 @@
 //    over (roll, pitch, height), on the same 6000 points,
 //  - the 3D total-least-squares fit on the same points,
 //  - RANSAC with a 30 % obstacle, and the full accumulation pass over a
-//    200 x 288 map.
+//    200 x 288 map (BM_AccumulatePass_*: per backend, scalar and default;
+//    BM_AccumulatePredicted_*: the guarded pass's selection).
 // Before the timings, one line per check: the closed form reaches BOBYQA's
 // objective to 1e-9 relative, and its speed-up.
 //
@@ -270,6 +271,42 @@ void BM_Accumulate_200x288(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * W * H);
 }
 BENCHMARK(BM_Accumulate_200x288);
+
+// The accumulation pass per backend, same run: the scalar specification and
+// the build's default (SSE2 on x86, NEON on ARM); the guarded pass's
+// selection (predicted disparity >= 0.375 px) as well.
+template <typename Backend>
+void BM_AccumulatePass_200x288(benchmark::State& st) {
+  const Scene& s = scene();
+  for (auto _ : st) {
+    beeline::PlaneSums sums;
+    benchmark::DoNotOptimize(beeline::accumulate_plane_sums<Backend>(s.view(s.full), s.rays, sums));
+    benchmark::DoNotOptimize(sums);
+  }
+  st.SetItemsProcessed(st.iterations() * W * H);
+  st.SetLabel(beeline::to_string(Backend::target));
+}
+BENCHMARK_TEMPLATE(BM_AccumulatePass_200x288, beeline::plane_fit_backend::Scalar);
+BENCHMARK_TEMPLATE(BM_AccumulatePass_200x288, beeline::plane_fit_backend::Default);
+
+template <typename Backend>
+void BM_AccumulatePredicted_200x288(benchmark::State& st) {
+  const Scene& s = scene();
+  beeline::PlaneEstimate<float> e;
+  if (beeline::fit_plane(s.view(s.full), s.rays, s.rng_f.k_m_px, e) != Status::ok) {
+    st.SkipWithError("fit_plane failed");
+    return;
+  }
+  for (auto _ : st) {
+    beeline::PlaneSums sums;
+    benchmark::DoNotOptimize(beeline::accumulate_plane_sums_predicted<Backend>(s.view(s.full), s.rays, e.q, 0.375f, sums));
+    benchmark::DoNotOptimize(sums);
+  }
+  st.SetItemsProcessed(st.iterations() * W * H);
+  st.SetLabel(beeline::to_string(Backend::target));
+}
+BENCHMARK_TEMPLATE(BM_AccumulatePredicted_200x288, beeline::plane_fit_backend::Scalar);
+BENCHMARK_TEMPLATE(BM_AccumulatePredicted_200x288, beeline::plane_fit_backend::Default);
 
 void BM_SolveOnly(benchmark::State& st) {
   const Scene& s = scene();

@@ -39,9 +39,15 @@ struct Acc {
 // a0[j] b0[j] + a0[j + 4] b0[j + 4] + a1[j] b1[j] + a1[j + 4] b1[j + 4].
 inline int32x4_t dot4(int16x8_t a0, int16x8_t b0, int16x8_t a1, int16x8_t b1) noexcept {
   int32x4_t v = vmull_s16(vget_low_s16(a0), vget_low_s16(b0));
+#if defined(__aarch64__)  // smlal2 reads the high halves in place (g++ otherwise moves each out first)
+  v = vmlal_high_s16(v, a0, b0);
+  v = vmlal_s16(v, vget_low_s16(a1), vget_low_s16(b1));
+  return vmlal_high_s16(v, a1, b1);
+#else  // ARMv7: the halves are the D registers themselves
   v = vmlal_s16(v, vget_high_s16(a0), vget_high_s16(b0));
   v = vmlal_s16(v, vget_low_s16(a1), vget_low_s16(b1));
   return vmlal_s16(v, vget_high_s16(a1), vget_high_s16(b1));
+#endif
 }
 
 // Columns x .. x + 15, those with k = all ones in their lane; with Predicted,
@@ -75,9 +81,15 @@ inline void block(const std::int16_t* d, const std::int16_t* sn, const std::int1
   a.dc = vpadalq_s32(a.dc, dot4(dm0, c0, dm1, c1));
   const uint16x8_t du0 = vreinterpretq_u16_s16(dm0), du1 = vreinterpretq_u16_s16(dm1);
   uint32x4_t dd = vmull_u16(vget_low_u16(du0), vget_low_u16(du0));
+#if defined(__aarch64__)
+  dd = vmlal_high_u16(dd, du0, du0);
+  dd = vmlal_u16(dd, vget_low_u16(du1), vget_low_u16(du1));
+  dd = vmlal_high_u16(dd, du1, du1);
+#else
   dd = vmlal_u16(dd, vget_high_u16(du0), vget_high_u16(du0));
   dd = vmlal_u16(dd, vget_low_u16(du1), vget_low_u16(du1));
   dd = vmlal_u16(dd, vget_high_u16(du1), vget_high_u16(du1));
+#endif
   a.dd = vpadalq_u32(a.dd, dd);
 }
 
