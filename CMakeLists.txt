@@ -33,7 +33,8 @@ set(BEELINE_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror)
 
 # The Cortex-M firmware (examples/firmware): a bare-metal toolchain
 # (cmake/toolchains/arm-none-eabi-cortex-m7.cmake, -m4f; presets mcu-m7,
-# mcu-m4) builds the firmware images and their emulator tests, and nothing else.
+# mcu-m4) builds the firmware images and their emulator tests, and the unit
+# suite as a test image for the board (tests/mcu), and nothing else.
 if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
   set(_firmware_default ON)
 else()
@@ -43,6 +44,9 @@ option(BEELINE_BUILD_FIRMWARE "Build only the Cortex-M firmware (arm-none-eabi t
 if(BEELINE_BUILD_FIRMWARE)
   enable_testing()
   add_subdirectory(examples/firmware)
+  if(BEELINE_BUILD_TESTS)
+    add_subdirectory(tests/mcu)
+  endif()
   return()
 endif()
 

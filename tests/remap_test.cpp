@@ -520,9 +520,9 @@ TEST(RemapAntiAliasing, MultiTapIsCloserToAreaAverage) {
     e4_outer /= n_outer;
     const bool upright = mount(1, 0) > 0;
     std::printf("[ remap    ] %s: MAE vs %dx%d area average: single tap %.2f, up to 4x4 taps %.2f grey levels "
-                "(outer quarter of rows: %.2f vs %.2f); %u vs %u taps\n",
-                upright ? "upright" : "upside down", ss, ss, e1, e4, e1_outer, e4_outer, t1->view.num_taps(),
-                t4->view.num_taps());
+                "(outer quarter of rows: %.2f vs %.2f); %lu vs %lu taps\n",
+                upright ? "upright" : "upside down", ss, ss, e1, e4, e1_outer, e4_outer,
+                static_cast<unsigned long>(t1->view.num_taps()), static_cast<unsigned long>(t4->view.num_taps()));
     const std::string tag = upright ? "upright_" : "upside_down_";
     RecordProperty(tag + "mae_single_tap", std::to_string(e1));
     RecordProperty(tag + "mae_multi_tap", std::to_string(e4));

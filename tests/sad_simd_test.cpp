@@ -201,6 +201,35 @@ void check_backend() {
   }
 }
 
+// Backend::box_sum alone, for every tap count 1..16 (the matcher makes the
+// odd ones 3..15; the others take the generic path) and every row length up
+// to 90, around the vector blocks and the doubling's look-ahead: the sums it
+// returns equal the direct 16-bit wrapping sums, and it reads only the row
+// (in[0 .. n + taps - 2], a buffer of exactly that size: the sanitizer build
+// catches a read past it).
+template <typename Backend>
+void expect_box_sums_exact() {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> value(0, 65535);
+  for (int taps = 1; taps <= 16; ++taps)
+    for (int n = 0; n <= 90; ++n) {
+      std::vector<std::uint16_t> in(static_cast<std::size_t>(n + taps - 1));
+      for (auto& v : in) v = static_cast<std::uint16_t>(value(rng));
+      std::vector<std::uint16_t> out(static_cast<std::size_t>(std::max(n, 1)), 0);
+      const int c = Backend::box_sum(in.data(), out.data(), taps, 0, n);
+      ASSERT_GE(c, 0);
+      ASSERT_LE(c, n);
+      if (taps % 2 == 1 && taps >= 3 && Backend::target != beeline::Target::scalar) {
+        ASSERT_GT(c, n - 8) << "taps " << taps << " n " << n;  // the vector code reaches the last whole block
+      }
+      for (int k = 0; k < c; ++k) {
+        std::uint16_t want = 0;
+        for (int j = 0; j < taps; ++j) want = static_cast<std::uint16_t>(want + in[static_cast<std::size_t>(k + j)]);
+        ASSERT_EQ(out[static_cast<std::size_t>(k)], want) << "taps " << taps << " n " << n << " column " << k;
+      }
+    }
+}
+
 TEST(SadSimd, DefaultBackendIsTheBuildTarget) {
   using Default = beeline::SadMatcher<max_w, max_d>::backend;
 #if BEELINE_TARGET_AVX2
@@ -209,6 +238,8 @@ TEST(SadSimd, DefaultBackendIsTheBuildTarget) {
   EXPECT_EQ(Default::target, beeline::Target::sse2);
 #elif BEELINE_TARGET_NEON
   EXPECT_EQ(Default::target, beeline::Target::neon);
+#elif BEELINE_TARGET_DSP && BEELINE_HAVE_DSP_BACKEND
+  EXPECT_EQ(Default::target, beeline::Target::dsp);
 #else
   EXPECT_EQ(Default::target, beeline::Target::scalar);
 #endif
@@ -220,6 +251,11 @@ TEST(SadSimd, DefaultBackendIsTheBuildTarget) {
 // The scalar backend against itself through a second instance: the test
 // harness is deterministic (a sanity check of the comparison).
 TEST(SadSimd, ScalarIsDeterministic) { check_backend<be::Scalar>(); }
+
+#if BEELINE_TARGET_DSP && BEELINE_HAVE_DSP_BACKEND
+// The Cortex-M DSP backend (usada8, sadd16): run on the board (tests/mcu).
+TEST(SadSimd, DspMatchesScalar) { check_backend<be::Dsp>(); }
+#endif
 
 #if BEELINE_HAVE_X86_BACKENDS
 TEST(SadSimd, Sse2MatchesScalar) {
@@ -262,11 +298,23 @@ TEST(SadSimd, Avx2MatchesScalar) {
   if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
   check_backend<be::Avx2>();
 }
+
+TEST(SadSimd, Sse2BoxSumsExact) {
+  if (!__builtin_cpu_supports("sse2")) GTEST_SKIP() << "no SSE2 on this CPU";
+  expect_box_sums_exact<be::Sse2>();
+}
+
+TEST(SadSimd, Avx2BoxSumsExact) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
+  expect_box_sums_exact<be::Avx2>();
+}
 #endif
 
 #if BEELINE_HAVE_NEON_BACKEND
 // Every NEON build targets a CPU with NEON: no run-time check.
 TEST(SadSimd, NeonMatchesScalar) { check_backend<be::Neon>(); }
+
+TEST(SadSimd, NeonBoxSumsExact) { expect_box_sums_exact<be::Neon>(); }
 
 // As Sse2SubpixelFitMatchesScalar: the exact quotient (a float division on
 // AArch64, a corrected reciprocal estimate on ARMv7) against the integer one.

@@ -36,8 +36,15 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
-#include <thread>
 #include <vector>
+// Bare-metal libstdc++ (newlib, no gthreads: the Cortex-M unit image) has
+// no std::thread; there every band renders on the calling thread.
+#if !defined(__GLIBCXX__) || defined(_GLIBCXX_HAS_GTHREADS)
+#include <thread>
+#define BEELINE_SIM_HAS_THREADS 1
+#else
+#define BEELINE_SIM_HAS_THREADS 0
+#endif
 
 #include <Eigen/Core>
 
@@ -252,7 +259,7 @@ inline bool render_camera(const Scene& scene, const RenderPose& pose, const Rema
       img[pix] = gain * sum * inv_n2;
     }
   };
-  const int threads = std::clamp(opt.threads, 1, std::max(1, h));
+  const int threads = BEELINE_SIM_HAS_THREADS ? std::clamp(opt.threads, 1, std::max(1, h)) : 1;
   if (threads == 1) {
     band(0, img.size());
   } else {
@@ -265,11 +272,15 @@ inline bool render_camera(const Scene& scene, const RenderPose& pose, const Rema
         band(static_cast<std::size_t>(r0) * static_cast<std::size_t>(w), static_cast<std::size_t>(r1) * static_cast<std::size_t>(w));
       }
     };
+#if BEELINE_SIM_HAS_THREADS
     std::vector<std::thread> pool;
     pool.reserve(static_cast<std::size_t>(threads - 1));
     for (int t = 1; t < threads; ++t) pool.emplace_back(worker, t);
     worker(0);
     for (std::thread& th : pool) th.join();
+#else
+    worker(0);
+#endif
   }
   if (opt.blur_sigma_px > 0.0) render_detail::gaussian_blur(img, w, h, opt.blur_sigma_px);
   out.resize(img.size());
