@@ -200,7 +200,9 @@ void check_rows_exact(int w, Content content, Table kind, std::uint64_t seed) {
     v.d += static_cast<std::int32_t>(rest.d);
     v.ss += rest.ss, v.sc += rest.sc, v.cc += rest.cc, v.ds += rest.ds, v.dc += rest.dc, v.dd += rest.dd;
     ASSERT_TRUE(same_row(v, ref_row(d.get(), sn.get(), cs.get(), nullptr, 0, 0, w))) << "row, width " << w;
-    if (w >= 16) {
+    if (Backend::target == beeline::Target::dsp) {
+      EXPECT_EQ(x, w & ~1) << "the DSP backend does every pair of columns";
+    } else if (w >= 16) {
       EXPECT_EQ(x, w) << "rows of 16 columns or more are done whole";
     }
   }
@@ -345,6 +347,8 @@ TEST(PlaneFitSimd, TheDefaultBackendIsTheBuildTarget) {
   EXPECT_EQ(pb::Default::target, beeline::Target::sse2);
 #elif BEELINE_TARGET_NEON
   EXPECT_EQ(pb::Default::target, beeline::Target::neon);
+#elif BEELINE_TARGET_DSP && BEELINE_HAVE_DSP_BACKEND
+  EXPECT_EQ(pb::Default::target, beeline::Target::dsp);
 #else
   EXPECT_EQ(pb::Default::target, beeline::Target::scalar);
 #endif
@@ -359,6 +363,11 @@ TEST(PlaneFitSimd, Sse2MatchesScalar) {
 
 #if BEELINE_HAVE_NEON_BACKEND
 TEST(PlaneFitSimd, NeonMatchesScalar) { check_backend<pb::Neon>(); }
+#endif
+
+#if BEELINE_HAVE_DSP_BACKEND
+// The Cortex-M DSP backend: run on the boards (tests/mcu).
+TEST(PlaneFitSimd, DspMatchesScalar) { check_backend<pb::Dsp>(); }
 #endif
 
 }  // namespace

@@ -46,7 +46,8 @@
 // accumulate_plane_sums and accumulate_plane_sums_predicted take it as a
 // template parameter, plane_fit_backend::Default (core/target.hpp's choice)
 // unless named: Sse2 on x86 (AVX2 builds too), Neon on AArch64 and ARMv7-A
-// with NEON, and Scalar, which does no column, elsewhere (the Cortex-M builds).
+// with NEON, Dsp on the Cortex-M4/M7 (geometry/plane_fit_dsp.hpp), and
+// Scalar, which does no column, elsewhere.
 // The sums are exact integers, so every backend gives the same bits.
 #pragma once
 
@@ -58,6 +59,7 @@
 #include "beeline/core/status.hpp"
 #include "beeline/core/target.hpp"
 #include "beeline/geometry/mat3.hpp"
+#include "beeline/geometry/plane_fit_dsp.hpp"
 #include "beeline/geometry/plane_fit_neon.hpp"
 #include "beeline/geometry/plane_fit_row.hpp"
 #include "beeline/geometry/plane_fit_sse2.hpp"
@@ -122,6 +124,8 @@ struct Scalar {
 using Default = Sse2;
 #elif BEELINE_TARGET_NEON
 using Default = Neon;
+#elif BEELINE_TARGET_DSP && BEELINE_HAVE_DSP_BACKEND
+using Default = Dsp;
 #else
 using Default = Scalar;
 #endif
