@@ -6,7 +6,8 @@
 //
 // Backends. The loops that dominate (the column-sum update, the box sums, the
 // argmin across the disparity planes, the fold into the rear rows, and the
-// per-column decisions with their sub-pixel fit, except the uniqueness test)
+// per-column decisions with their sub-pixel fit, except the uniqueness test,
+// and the bidirectional check, except lr_average)
 // each start with one call to the backend, `c = Backend::loop(..., 0, width)`,
 // which does the vector body and returns the column it reached; the scalar
 // loop after it, the specification, finishes the row (all of it for
@@ -394,7 +395,7 @@ class SadMatcher {
       std::uint8_t* bd = rear_d_ + s0;
       std::uint8_t* need = rear_need_minus_ + s0;
       if (d == dmax) {  // the first contribution to rear row kr
-        for (int c = 0; c < wi; ++c) {
+        for (int c = Backend::fold_first(v, best, plus, minus, prev, bd, need, d, 0, wi); c < wi; ++c) {
           best[c] = v[c], bd[c] = static_cast<std::uint8_t>(d), plus[c] = sad_detail::cost_none;
           minus[c] = sad_detail::cost_none, prev[c] = v[c], need[c] = 1;
         }
@@ -453,7 +454,10 @@ class SadMatcher {
   void check_row(disparity_q4* out, int k) noexcept {
     const int tol = params_.lr_tolerance_q4;
     const bool average = params_.lr_average;
-    for (int c = 0; c < width_; ++c) {
+    // The backend checks without lr_average only.
+    const int c_start =
+        average ? 0 : Backend::check(rear_ring_, k % params_.num_disparities, params_.num_disparities, width_, tol, out, 0);
+    for (int c = c_start; c < width_; ++c) {
       const int v = out[c];
       if (v < 0) continue;
       const int rv = rear_row(k + ((v + disparity_one / 2) >> disparity_frac_bits))[c];

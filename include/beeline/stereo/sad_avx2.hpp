@@ -55,6 +55,26 @@ BEELINE_AVX2_FN int absdiff_rows(const std::uint8_t* a, const std::uint8_t* b, c
   return sse2_ops::absdiff_rows<HasOut>(a, b, a_out, b_out, v, c, n);
 }
 
+// in[c] + ... + in[c + Taps - 1] on 16 columns, unrolled.
+template <int Taps>
+BEELINE_AVX2_FN __m256i taps_sum(const std::uint16_t* p) {
+  __m256i s = load32(p);
+  for (int j = 1; j < Taps; ++j) s = _mm256_add_epi16(s, load32(p + j));
+  return s;
+}
+
+template <int Taps>
+BEELINE_AVX2_FN int box_sum_taps(const std::uint16_t* in, std::uint16_t* out, int c, int n) {
+  for (; c + 32 <= n; c += 32) {
+    const __m256i s0 = taps_sum<Taps>(in + c);
+    const __m256i s1 = taps_sum<Taps>(in + c + 16);
+    store32(out + c, s0);
+    store32(out + c + 16, s1);
+  }
+  for (; c + 16 <= n; c += 16) store32(out + c, taps_sum<Taps>(in + c));
+  return c;
+}
+
 }  // namespace avx2_ops
 
 struct Avx2 {
@@ -71,21 +91,21 @@ struct Avx2 {
     return avx2_ops::absdiff_rows<true>(a_in, b_in, a_out, b_out, v, c, n);
   }
 
+  // Summed directly, unrolled: with VEX the unaligned loads fold into the
+  // adds, so that 16 columns take about taps + 1 instructions, fewer than
+  // the SSE2 backend's doubling would in 256-bit lanes (each move across
+  // the two halves is a permute and an alignr).
   BEELINE_AVX2_FN static int box_sum(const std::uint16_t* in, std::uint16_t* out, int taps, int c, int n) {
     using namespace avx2_ops;
-    for (; c + 32 <= n; c += 32) {
-      __m256i s0 = load32(in + c), s1 = load32(in + c + 16);
-      for (int j = 1; j < taps; ++j) {
-        s0 = _mm256_add_epi16(s0, load32(in + c + j));
-        s1 = _mm256_add_epi16(s1, load32(in + c + j + 16));
-      }
-      store32(out + c, s0);
-      store32(out + c + 16, s1);
-    }
-    for (; c + 16 <= n; c += 16) {
-      __m256i s0 = load32(in + c);
-      for (int j = 1; j < taps; ++j) s0 = _mm256_add_epi16(s0, load32(in + c + j));
-      store32(out + c, s0);
+    switch (taps) {
+      case 3: c = box_sum_taps<3>(in, out, c, n); break;
+      case 5: c = box_sum_taps<5>(in, out, c, n); break;
+      case 7: c = box_sum_taps<7>(in, out, c, n); break;
+      case 9: c = box_sum_taps<9>(in, out, c, n); break;
+      case 11: c = box_sum_taps<11>(in, out, c, n); break;
+      case 13: c = box_sum_taps<13>(in, out, c, n); break;
+      case 15: c = box_sum_taps<15>(in, out, c, n); break;
+      default: break;  // not made by the matcher: the SSE2 code
     }
     return Sse2::box_sum(in, out, taps, c, n);
   }
@@ -152,7 +172,12 @@ struct Avx2 {
     return Sse2::fold(x, best, plus, minus, prev, bd, need, d, c, n);
   }
 
-  // The decisions: the SSE2 code (VEX-encoded here).
+  // The first contribution, the decisions and the check: the SSE2 code (VEX-encoded here).
+  BEELINE_AVX2_FN static int fold_first(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus,
+                                        std::uint16_t* minus, std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need,
+                                        int d, int c, int n) {
+    return Sse2::fold_first(x, best, plus, minus, prev, bd, need, d, c, n);
+  }
   BEELINE_AVX2_FN static int decide_front(const std::uint16_t* const* planes, int nd, int n, int r, int w,
                                           const std::uint8_t* best_d, const std::uint16_t* best_cost,
                                           const std::uint16_t* tex, int tex_threshold, disparity_q4* out, int c) {
@@ -162,6 +187,10 @@ struct Avx2 {
                                          const std::uint16_t* minus, const std::uint16_t* best_cost,
                                          const std::uint16_t* plus, std::int16_t* out, int c) {
     return Sse2::decide_rear(dmax, n, r, w, bd, minus, best_cost, plus, out, c);
+  }
+  BEELINE_AVX2_FN static int check(const std::int16_t* ring, int slot0, int n, int w, int tol, disparity_q4* out,
+                                   int c) {
+    return Sse2::check(ring, slot0, n, w, tol, out, c);
   }
 };
 

@@ -71,15 +71,54 @@ inline uint16x8_t taps_sum(const std::uint16_t* p, std::index_sequence<J...>) {
   return s;
 }
 
-template <int Taps>
-inline int box_sum_taps(const std::uint16_t* in, std::uint16_t* out, int c, int n) {
-  using seq = std::make_index_sequence<static_cast<std::size_t>(Taps - 1)>;
-  for (; c + 16 <= n; c += 16) {
-    const uint16x8_t s0 = taps_sum(in + c, seq{});
-    const uint16x8_t s1 = taps_sum(in + c + 8, seq{});
-    vst1q_u16(out + c, s0);
-    vst1q_u16(out + c + 8, s1);
+// Pairs u(c) = in[c] + in[c + 1] of 8 columns.
+inline uint16x8_t pairs(const std::uint16_t* p) { return vaddq_u16(vld1q_u16(p), vld1q_u16(p + 1)); }
+
+// One step of box_sum_doubling at column c for R < 4, given u0 = u(c): returns u(c + 8).
+template <int R>
+inline uint16x8_t doubling_step(const std::uint16_t* in, std::uint16_t* out, int c, uint16x8_t u0) {
+  const uint16x8_t u1 = pairs(in + c + 8);
+  uint16x8_t s = vaddq_u16(u0, vextq_u16(u0, u1, 2));  // t4(c)
+  if constexpr (R == 3) s = vaddq_u16(s, vextq_u16(u0, u1, 4));
+  vst1q_u16(out + c, vaddq_u16(s, vld1q_u16(in + c + 2 * R)));
+  return u1;
+}
+// For R >= 4, given u1 = u(c + 8) and q0 = t4(c): leaves them for c + 8.
+template <int R>
+inline void doubling_step(const std::uint16_t* in, std::uint16_t* out, int c, uint16x8_t& u1, uint16x8_t& q0) {
+  const uint16x8_t u2 = pairs(in + c + 16);
+  const uint16x8_t q1 = vaddq_u16(u1, vextq_u16(u1, u2, 2));  // t4(c + 8)
+  uint16x8_t s = vaddq_u16(q0, vextq_u16(q0, q1, 4));        // t8(c)
+  if constexpr (R == 5) s = vaddq_u16(s, u1);
+  if constexpr (R >= 6) s = vaddq_u16(s, q1);
+  if constexpr (R == 7) s = vaddq_u16(s, vextq_u16(u1, u2, 4));
+  vst1q_u16(out + c, vaddq_u16(s, vld1q_u16(in + c + 2 * R)));
+  u1 = u2;
+  q0 = q1;
+}
+
+// out[c] = in[c] + ... + in[c + 2R] by doubling, as the SSE2 backend's
+// (sad_sse2.hpp, box_sum_doubling): pairs, quads and eights, moved along the
+// row by vext instead of loads; about 11 instructions per 8 columns instead
+// of 4R + 2. The blocks ahead stop the loop where they would read past
+// in[n + 2R - 1]; the last blocks are summed directly.
+template <int R>
+inline int box_sum_doubling(const std::uint16_t* in, std::uint16_t* out, int c, int n) {
+  constexpr int ahead = (R >= 4 ? 25 : 17) - 2 * R;  // c + ahead <= n: a step reads inside the row
+  if constexpr (R >= 2 && R < 4) {
+    if (c + ahead <= n) {
+      uint16x8_t u0 = pairs(in + c);
+      for (; c + ahead <= n; c += 8) u0 = doubling_step<R>(in, out, c, u0);
+    }
+  } else if constexpr (R >= 4) {
+    if (c + ahead <= n) {
+      const uint16x8_t u0 = pairs(in + c);
+      uint16x8_t u1 = pairs(in + c + 8);
+      uint16x8_t q0 = vaddq_u16(u0, vextq_u16(u0, u1, 2));  // t4(c)
+      for (; c + ahead <= n; c += 8) doubling_step<R>(in, out, c, u1, q0);
+    }
   }
+  using seq = std::make_index_sequence<static_cast<std::size_t>(2 * R)>;
   for (; c + 8 <= n; c += 8) vst1q_u16(out + c, taps_sum(in + c, seq{}));
   return c;
 }
@@ -92,6 +131,17 @@ inline int box_sum_any(const std::uint16_t* in, std::uint16_t* out, int taps, in
     vst1q_u16(out + c, s);
   }
   return c;
+}
+
+// v lane l = p[off lane l + l] for l = 0..7: a gather by 16-bit offsets.
+template <int... L>
+inline uint16x8_t gather16(const std::uint16_t* p, uint16x8_t off, std::integer_sequence<int, L...>) {
+  uint16x8_t v = vdupq_n_u16(0);
+  ((v = vld1q_lane_u16(p + vgetq_lane_u16(off, L) + L, v, L)), ...);
+  return v;
+}
+inline uint16x8_t gather16(const std::uint16_t* p, uint16x8_t off) {
+  return gather16(p, off, std::make_integer_sequence<int, 8>{});
 }
 
 // floor(num / den) for num < 2^23, 0 < den < 2^19, 4 lanes; den == 0 gives
@@ -181,17 +231,18 @@ struct Neon {
     return c;  // mixed: not made by the matcher; the scalar loop does it
   }
 
-  // out[c] = in[c] + in[c + 1] + ... + in[c + taps - 1], 16-bit wrapping.
+  // out[c] = in[c] + in[c + 1] + ... + in[c + taps - 1], 16-bit wrapping;
+  // reads in[c .. n + taps - 2] only.
   static int box_sum(const std::uint16_t* in, std::uint16_t* out, int taps, int c, int n) {
     using namespace neon_ops;
     switch (taps) {
-      case 3: return box_sum_taps<3>(in, out, c, n);
-      case 5: return box_sum_taps<5>(in, out, c, n);
-      case 7: return box_sum_taps<7>(in, out, c, n);
-      case 9: return box_sum_taps<9>(in, out, c, n);
-      case 11: return box_sum_taps<11>(in, out, c, n);
-      case 13: return box_sum_taps<13>(in, out, c, n);
-      case 15: return box_sum_taps<15>(in, out, c, n);
+      case 3: return box_sum_doubling<1>(in, out, c, n);
+      case 5: return box_sum_doubling<2>(in, out, c, n);
+      case 7: return box_sum_doubling<3>(in, out, c, n);
+      case 9: return box_sum_doubling<4>(in, out, c, n);
+      case 11: return box_sum_doubling<5>(in, out, c, n);
+      case 13: return box_sum_doubling<6>(in, out, c, n);
+      case 15: return box_sum_doubling<7>(in, out, c, n);
       default: return taps >= 1 ? box_sum_any(in, out, taps, c, n) : c;
     }
   }
@@ -261,25 +312,74 @@ struct Neon {
     return c;
   }
 
+  // The first contribution (disparity d, costs x) to a rear row: see
+  // SadMatcher::fold_into_rear_rows.
+  static int fold_first(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus, std::uint16_t* minus,
+                        std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need, int d, int c, int n) {
+    const uint16x8_t none = vdupq_n_u16(0xFFFF);  // sad_detail::cost_none
+    const uint8x16_t one = vdupq_n_u8(1);
+    const uint8x16_t dv = vdupq_n_u8(static_cast<std::uint8_t>(d));
+    for (; c + 16 <= n; c += 16) {
+      const uint16x8_t x0 = vld1q_u16(x + c), x1 = vld1q_u16(x + c + 8);
+      vst1q_u16(best + c, x0);
+      vst1q_u16(best + c + 8, x1);
+      vst1q_u16(prev + c, x0);
+      vst1q_u16(prev + c + 8, x1);
+      vst1q_u16(plus + c, none);
+      vst1q_u16(plus + c + 8, none);
+      vst1q_u16(minus + c, none);
+      vst1q_u16(minus + c + 8, none);
+      vst1q_u8(bd + c, dv);
+      vst1q_u8(need + c, one);
+    }
+    for (; c + 8 <= n; c += 8) {
+      const uint16x8_t x0 = vld1q_u16(x + c);
+      vst1q_u16(best + c, x0);
+      vst1q_u16(prev + c, x0);
+      vst1q_u16(plus + c, none);
+      vst1q_u16(minus + c, none);
+      vst1_u8(bd + c, vget_low_u8(dv));
+      vst1_u8(need + c, vget_low_u8(one));
+    }
+    return c;
+  }
+
   // SadMatcher::decide_front_row without the uniqueness test, for columns
-  // c.. of a row of width w; the fit's neighbours are gathered lane by lane.
+  // c.. of a row of width w. The fit's neighbours, planes[best -+ 1][c], are
+  // gathered lane by lane: where the planes are equally spaced (as the
+  // matcher's are) by 16-bit offsets from planes[0] computed in the vector,
+  // else through the plane pointers.
   static int decide_front(const std::uint16_t* const* planes, int nd, int n, int r, int w,
                           const std::uint8_t* best_d, const std::uint16_t* best_cost, const std::uint16_t* tex,
                           int tex_threshold, disparity_q4* out, int c) {
     using namespace neon_ops;
     if (w > 32767) return c;  // column indices in 16-bit lanes
     const uint16x8_t zero = vdupq_n_u16(0);
+    const uint16x8_t one = vdupq_n_u16(1);
     const uint16x8_t last = u16(nd - 1);
     const uint16x8_t thr = u16(tex_threshold);
+    const std::ptrdiff_t stride = nd > 1 ? planes[1] - planes[0] : 0;
+    bool strided = stride >= 0 && (nd - 1) * stride <= 65535;
+    for (int d = 2; d < nd && strided; ++d) strided = planes[d] == planes[0] + d * stride;
+    const uint16x8_t stride16 = u16(static_cast<int>(stride));
     for (; c + 8 <= w; c += 8) {
       const uint16x8_t best = vmovl_u8(vld1_u8(best_d + c));
-      alignas(16) std::uint16_t cm[8], cp[8];
-      for (int l = 0; l < 8; ++l) {
-        const int b = best_d[c + l];
-        cm[l] = planes[b - (b > 0)][c + l];
-        cp[l] = planes[b + (b < nd - 1)][c + l];
+      uint16x8_t cm, cp;
+      if (strided) {
+        // Offsets of planes[best - (best > 0)] and planes[min(best + 1, nd - 1)].
+        cm = gather16(planes[0] + c, vmulq_u16(vqsubq_u16(best, one), stride16));
+        cp = gather16(planes[0] + c, vmulq_u16(vminq_u16(vaddq_u16(best, one), last), stride16));
+      } else {
+        alignas(16) std::uint16_t m[8], p[8];
+        for (int l = 0; l < 8; ++l) {
+          const int b = best_d[c + l];
+          m[l] = planes[b - (b > 0)][c + l];
+          p[l] = planes[b + (b < nd - 1)][c + l];
+        }
+        cm = vld1q_u16(m);
+        cp = vld1q_u16(p);
       }
-      const int16x8_t q = subpixel_q4(vld1q_u16(cm), vld1q_u16(best_cost + c), vld1q_u16(cp));
+      const int16x8_t q = subpixel_q4(cm, vld1q_u16(best_cost + c), cp);
       const uint16x8_t fit = vandq_u16(vtstq_u16(best, best), vcltq_u16(best, last));
       uint16x8_t border = border_columns(c, r, w);
       if (nd < n) border = vorrq_u16(border, vceqq_u16(best, last));
@@ -303,6 +403,39 @@ struct Neon {
       uint16x8_t border = border_columns(c, r, w);
       if (dmax < n - 1) border = vorrq_u16(border, vceqq_u16(best, top));
       vst1q_s16(out + c, disparity_code(best, q, fit, border, zero));
+    }
+    return c;
+  }
+
+  // SadMatcher::check_row without lr_average, for columns c.. of a row of
+  // width w: the rear row k + dr of front disparity v, dr = round(v / 16),
+  // is at ring + ((slot0 + dr) mod n) w; its reverse disparity is gathered
+  // by 16-bit offsets, as decide_front's neighbours.
+  static int check(const std::int16_t* ring, int slot0, int n, int w, int tol, disparity_q4* out, int c) {
+    using namespace neon_ops;
+    if (w > 32767 || (n - 1) * w > 65535 || slot0 < 0 || slot0 >= n) return c;
+    const int16x8_t zero = vdupq_n_s16(0);
+    const uint16x8_t nv = u16(n);
+    const uint16x8_t top = u16(n - 1);
+    const uint16x8_t s0 = u16(slot0);
+    const uint16x8_t w16 = u16(w);
+    const uint16x8_t tolv = u16(tol < 32767 ? tol : 32767);  // |v - rv| <= 32767
+    const int16x8_t mismatch_code = vdupq_n_s16(static_cast<std::int16_t>(disparity_lr_mismatch));
+    for (; c + 8 <= w; c += 8) {
+      const int16x8_t v = vld1q_s16(out + c);
+      const uint16x8_t valid = vcgeq_s16(v, zero);
+      // dr (0 where v < 0; at most n - 1, which the matcher's disparities never exceed)
+      const uint16x8_t dr = vminq_u16(
+          vandq_u16(valid, vreinterpretq_u16_s16(vshrq_n_s16(vaddq_s16(v, vdupq_n_s16(disparity_one / 2)),
+                                                             disparity_frac_bits))),
+          top);
+      uint16x8_t s = vaddq_u16(dr, s0);
+      s = vsubq_u16(s, vandq_u16(vcgtq_u16(s, top), nv));
+      const int16x8_t rv =
+          vreinterpretq_s16_u16(gather16(reinterpret_cast<const std::uint16_t*>(ring) + c, vmulq_u16(s, w16)));
+      const uint16x8_t far = vcgtq_u16(vreinterpretq_u16_s16(vabdq_s16(v, rv)), tolv);  // both in [0, 32767] where it counts
+      const uint16x8_t reject = vandq_u16(valid, vorrq_u16(vcltq_s16(rv, zero), far));
+      vst1q_s16(out + c, vbslq_s16(reject, mismatch_code, v));
     }
     return c;
   }

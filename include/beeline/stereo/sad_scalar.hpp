@@ -27,6 +27,10 @@ struct Scalar {
                   std::uint8_t*, int, int c, int) noexcept {
     return c;
   }
+  static int fold_first(const std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint16_t*,
+                        std::uint8_t*, std::uint8_t*, int, int c, int) noexcept {
+    return c;
+  }
   static int decide_front(const std::uint16_t* const*, int, int, int, int, const std::uint8_t*, const std::uint16_t*,
                           const std::uint16_t*, int, disparity_q4*, int c) noexcept {
     return c;
@@ -35,6 +39,7 @@ struct Scalar {
                          const std::uint16_t*, std::int16_t*, int c) noexcept {
     return c;
   }
+  static int check(const std::int16_t*, int, int, int, int, disparity_q4*, int c) noexcept { return c; }
 };
 
 }  // namespace sad_backend

@@ -9,7 +9,9 @@
 // target attributes), so that the tests can run it beside the scalar code.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <utility>
 
 #include "beeline/core/fixed_point.hpp"
 #include "beeline/core/target.hpp"
@@ -103,6 +105,106 @@ BEELINE_SSE2_FN __m128i border_columns(int c, int r, int w) {
                       _mm_cmpgt_epi16(idx, _mm_set1_epi16(static_cast<short>(w - 1 - r))));
 }
 
+// v lane l = p[off lane l + l] for l = 0..7: a gather by the 16-bit offsets off
+// (pextrw, then pinsrw from memory).
+template <int... L>
+BEELINE_SSE2_FN __m128i gather16(const std::uint16_t* p, __m128i off, std::integer_sequence<int, L...>) {
+  __m128i v = _mm_setzero_si128();
+  ((v = _mm_insert_epi16(v, p[_mm_extract_epi16(off, L) + L], L)), ...);
+  return v;
+}
+BEELINE_SSE2_FN __m128i gather16(const std::uint16_t* p, __m128i off) {
+  return gather16(p, off, std::make_integer_sequence<int, 8>{});
+}
+
+// Lanes 4..7 of a, then 0..3 of b: the 16-bit sequence a, b moved by 4 lanes.
+BEELINE_SSE2_FN __m128i shift4(__m128i a, __m128i b) {
+  return _mm_castpd_si128(_mm_shuffle_pd(_mm_castsi128_pd(a), _mm_castsi128_pd(b), 1));
+}
+// The same moved by 2 lanes, given ab4 = shift4(a, b): lanes (a2 a3), (a4 a5), (a6 a7), (b0 b1).
+BEELINE_SSE2_FN __m128i shift2(__m128i a, __m128i ab4) {
+  return _mm_castps_si128(_mm_shuffle_ps(_mm_castsi128_ps(a), _mm_castsi128_ps(ab4), _MM_SHUFFLE(2, 1, 2, 1)));
+}
+
+// in[c] + ... + in[c + Taps - 1] on 8 columns, summed directly (unrolled).
+template <int Taps>
+BEELINE_SSE2_FN __m128i taps_sum(const std::uint16_t* p) {
+  __m128i s = load16(p);
+  for (int j = 1; j < Taps; ++j) s = _mm_add_epi16(s, load16(p + j));
+  return s;
+}
+
+// Pairs u(c) = in[c] + in[c + 1] of 8 columns.
+BEELINE_SSE2_FN __m128i pairs(const std::uint16_t* p) { return _mm_add_epi16(load16(p), load16(p + 1)); }
+
+// One step of box_sum_doubling at column c for R < 4, given u0 = u(c):
+// returns u(c + 8).
+template <int R>
+BEELINE_SSE2_FN __m128i doubling_step(const std::uint16_t* in, std::uint16_t* out, int c, __m128i u0) {
+  const __m128i u1 = pairs(in + c + 8);
+  const __m128i u4 = shift4(u0, u1);
+  __m128i s = _mm_add_epi16(u0, shift2(u0, u4));  // t4(c)
+  if constexpr (R == 3) s = _mm_add_epi16(s, u4);
+  store16(out + c, _mm_add_epi16(s, load16(in + c + 2 * R)));
+  return u1;
+}
+// For R >= 4, given u1 = u(c + 8) and q0 = t4(c): leaves them for c + 8.
+template <int R>
+BEELINE_SSE2_FN void doubling_step(const std::uint16_t* in, std::uint16_t* out, int c, __m128i& u1, __m128i& q0) {
+  const __m128i u2 = pairs(in + c + 16);
+  const __m128i u12 = shift4(u1, u2);
+  const __m128i q1 = _mm_add_epi16(u1, shift2(u1, u12));  // t4(c + 8)
+  __m128i s = _mm_add_epi16(q0, shift4(q0, q1));           // t8(c)
+  if constexpr (R == 5) s = _mm_add_epi16(s, u1);
+  if constexpr (R >= 6) s = _mm_add_epi16(s, q1);
+  if constexpr (R == 7) s = _mm_add_epi16(s, u12);
+  store16(out + c, _mm_add_epi16(s, load16(in + c + 2 * R)));
+  u1 = u2;
+  q0 = q1;
+}
+
+// out[c] = in[c] + ... + in[c + 2R] by doubling: pairs u, quads t4 = u + u
+// moved by 2, eights t8 = t4 + t4 moved by 4, and then the binary digits of
+// R (2R + 1 = 8 + 4 + 2 + 1 at most), the moves being register shuffles of
+// the blocks at c, c + 8 and c + 16 rather than loads: about 14
+// instructions per 8 columns instead of 4R + 2 loads and adds. Any order of
+// the 16-bit wrapping additions gives the same sums. The blocks ahead are
+// computed one step early (pairs 16 columns ahead for R >= 4, 8 for R < 4),
+// so the loop stops where they would read past in[n + 2R - 1], the last
+// column of the row; the last blocks are summed directly. Two steps per
+// iteration, so that the carried blocks change registers without copies.
+template <int R>
+BEELINE_SSE2_FN int box_sum_doubling(const std::uint16_t* in, std::uint16_t* out, int c, int n) {
+  // c + ahead <= n: every read of a step inside the row (ahead >= 8, so the block fits too).
+  constexpr int ahead = (R >= 4 ? 25 : 17) - 2 * R;
+  if constexpr (R >= 2 && R < 4) {
+    if (c + ahead <= n) {
+      __m128i u0 = pairs(in + c);
+      for (; c + 8 + ahead <= n; c += 16) u0 = doubling_step<R>(in, out, c + 8, doubling_step<R>(in, out, c, u0));
+      if (c + ahead <= n) {
+        doubling_step<R>(in, out, c, u0);
+        c += 8;
+      }
+    }
+  } else if constexpr (R >= 4) {
+    if (c + ahead <= n) {
+      const __m128i u0 = pairs(in + c);
+      __m128i u1 = pairs(in + c + 8);
+      __m128i q0 = _mm_add_epi16(u0, shift2(u0, shift4(u0, u1)));  // t4(c)
+      for (; c + 8 + ahead <= n; c += 16) {
+        doubling_step<R>(in, out, c, u1, q0);
+        doubling_step<R>(in, out, c + 8, u1, q0);
+      }
+      if (c + ahead <= n) {
+        doubling_step<R>(in, out, c, u1, q0);
+        c += 8;
+      }
+    }
+  }
+  for (; c + 8 <= n; c += 8) store16(out + c, taps_sum<2 * R + 1>(in + c));
+  return c;
+}
+
 }  // namespace sse2_ops
 
 struct Sse2 {
@@ -121,19 +223,21 @@ struct Sse2 {
     return sse2_ops::absdiff_rows<true>(a_in, b_in, a_out, b_out, v, c, n);
   }
 
-  // out[c] = in[c] + in[c + 1] + ... + in[c + taps - 1], 16-bit wrapping.
+  // out[c] = in[c] + in[c + 1] + ... + in[c + taps - 1], 16-bit wrapping;
+  // reads in[c .. n + taps - 2] only.
   BEELINE_SSE2_FN static int box_sum(const std::uint16_t* in, std::uint16_t* out, int taps, int c, int n) {
     using namespace sse2_ops;
-    for (; c + 16 <= n; c += 16) {
-      __m128i s0 = load16(in + c), s1 = load16(in + c + 8);
-      for (int j = 1; j < taps; ++j) {
-        s0 = _mm_add_epi16(s0, load16(in + c + j));
-        s1 = _mm_add_epi16(s1, load16(in + c + j + 8));
-      }
-      store16(out + c, s0);
-      store16(out + c + 8, s1);
+    switch (taps) {
+      case 3: return box_sum_doubling<1>(in, out, c, n);
+      case 5: return box_sum_doubling<2>(in, out, c, n);
+      case 7: return box_sum_doubling<3>(in, out, c, n);
+      case 9: return box_sum_doubling<4>(in, out, c, n);
+      case 11: return box_sum_doubling<5>(in, out, c, n);
+      case 13: return box_sum_doubling<6>(in, out, c, n);
+      case 15: return box_sum_doubling<7>(in, out, c, n);
+      default: break;  // not made by the matcher, whose windows are odd, 3..15
     }
-    for (; c + 8 <= n; c += 8) {
+    for (; taps >= 1 && c + 8 <= n; c += 8) {
       __m128i s0 = load16(in + c);
       for (int j = 1; j < taps; ++j) s0 = _mm_add_epi16(s0, load16(in + c + j));
       store16(out + c, s0);
@@ -143,37 +247,40 @@ struct Sse2 {
 
   // The lowest of planes[0..count)[c] and its index (the lowest on ties),
   // kept in registers across the planes. SSE2 has no unsigned 16-bit min or
-  // compare: both are done on the values with the top bit flipped.
+  // compare: with s = b - p saturated, p < b is s != 0 and min(b, p) is
+  // b - s. The index: d only grows, so where p is lower d exceeds the index
+  // kept, which becomes max(index, d) (max of bytes, no select).
   BEELINE_SSE2_FN static int argmin(const std::uint16_t* const* planes, int count, std::uint16_t* best_cost,
                                     std::uint8_t* best_d, int c, int n) {
     using namespace sse2_ops;
-    const __m128i bias = _mm_set1_epi16(static_cast<short>(-32768));
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i one = _mm_set1_epi8(1);
     for (; c + 16 <= n; c += 16) {
-      __m128i b0 = _mm_xor_si128(load16(planes[0] + c), bias);
-      __m128i b1 = _mm_xor_si128(load16(planes[0] + c + 8), bias);
-      __m128i bd = _mm_setzero_si128();
+      __m128i b0 = load16(planes[0] + c), b1 = load16(planes[0] + c + 8);
+      __m128i bd = zero, dv = zero;
       for (int d = 1; d < count; ++d) {
-        const __m128i p0 = _mm_xor_si128(load16(planes[d] + c), bias);
-        const __m128i p1 = _mm_xor_si128(load16(planes[d] + c + 8), bias);
-        const __m128i lower = _mm_packs_epi16(_mm_cmplt_epi16(p0, b0), _mm_cmplt_epi16(p1, b1));
-        b0 = _mm_min_epi16(p0, b0);
-        b1 = _mm_min_epi16(p1, b1);
-        bd = select(lower, _mm_set1_epi8(static_cast<char>(d)), bd);
+        dv = _mm_add_epi8(dv, one);
+        const __m128i s0 = _mm_subs_epu16(b0, load16(planes[d] + c));
+        const __m128i s1 = _mm_subs_epu16(b1, load16(planes[d] + c + 8));
+        b0 = _mm_sub_epi16(b0, s0);
+        b1 = _mm_sub_epi16(b1, s1);
+        const __m128i kept = _mm_packs_epi16(_mm_cmpeq_epi16(s0, zero), _mm_cmpeq_epi16(s1, zero));
+        bd = _mm_max_epu8(bd, _mm_andnot_si128(kept, dv));
       }
-      store16(best_cost + c, _mm_xor_si128(b0, bias));
-      store16(best_cost + c + 8, _mm_xor_si128(b1, bias));
+      store16(best_cost + c, b0);
+      store16(best_cost + c + 8, b1);
       store16(best_d + c, bd);
     }
     for (; c + 8 <= n; c += 8) {
-      __m128i b0 = _mm_xor_si128(load16(planes[0] + c), bias);
-      __m128i bd = _mm_setzero_si128();
+      __m128i b0 = load16(planes[0] + c);
+      __m128i bd = zero, dv = zero;
       for (int d = 1; d < count; ++d) {
-        const __m128i p0 = _mm_xor_si128(load16(planes[d] + c), bias);
-        const __m128i lower = _mm_packs_epi16(_mm_cmplt_epi16(p0, b0), _mm_setzero_si128());
-        b0 = _mm_min_epi16(p0, b0);
-        bd = select(lower, _mm_set1_epi8(static_cast<char>(d)), bd);
+        dv = _mm_add_epi8(dv, one);
+        const __m128i s0 = _mm_subs_epu16(b0, load16(planes[d] + c));
+        b0 = _mm_sub_epi16(b0, s0);
+        bd = _mm_max_epu8(bd, _mm_andnot_si128(_mm_packs_epi16(_mm_cmpeq_epi16(s0, zero), zero), dv));
       }
-      store16(best_cost + c, _mm_xor_si128(b0, bias));
+      store16(best_cost + c, b0);
       store8(best_d + c, bd);
     }
     return c;
@@ -194,13 +301,15 @@ struct Sse2 {
       const __m128i no_need = _mm_cmpeq_epi8(load16(need + c), zero);
       store16(minus + c, select(_mm_unpacklo_epi8(no_need, no_need), load16(minus + c), x0));
       store16(minus + c + 8, select(_mm_unpackhi_epi8(no_need, no_need), load16(minus + c + 8), x1));
-      // x <= best, unsigned: the saturated difference x - best is zero.
-      const __m128i l0 = _mm_cmpeq_epi16(_mm_subs_epu16(x0, b0), zero);
-      const __m128i l1 = _mm_cmpeq_epi16(_mm_subs_epu16(x1, b1), zero);
+      // x <= best, unsigned: the saturated difference s = x - best is zero;
+      // min(x, best) = x - s.
+      const __m128i s0 = _mm_subs_epu16(x0, b0), s1 = _mm_subs_epu16(x1, b1);
+      const __m128i l0 = _mm_cmpeq_epi16(s0, zero);
+      const __m128i l1 = _mm_cmpeq_epi16(s1, zero);
       store16(plus + c, select(l0, load16(prev + c), load16(plus + c)));
       store16(plus + c + 8, select(l1, load16(prev + c + 8), load16(plus + c + 8)));
-      store16(best + c, select(l0, x0, b0));
-      store16(best + c + 8, select(l1, x1, b1));
+      store16(best + c, _mm_sub_epi16(x0, s0));
+      store16(best + c + 8, _mm_sub_epi16(x1, s1));
       const __m128i lower = _mm_packs_epi16(l0, l1);
       store16(bd + c, select(lower, dv, load16(bd + c)));
       store16(need + c, _mm_and_si128(lower, one));
@@ -212,9 +321,10 @@ struct Sse2 {
       const __m128i b0 = load16(best + c);
       const __m128i no_need = _mm_cmpeq_epi8(load8(need + c), zero);
       store16(minus + c, select(_mm_unpacklo_epi8(no_need, no_need), load16(minus + c), x0));
-      const __m128i l0 = _mm_cmpeq_epi16(_mm_subs_epu16(x0, b0), zero);
+      const __m128i s0 = _mm_subs_epu16(x0, b0);
+      const __m128i l0 = _mm_cmpeq_epi16(s0, zero);
       store16(plus + c, select(l0, load16(prev + c), load16(plus + c)));
-      store16(best + c, select(l0, x0, b0));
+      store16(best + c, _mm_sub_epi16(x0, s0));
       const __m128i lower = _mm_packs_epi16(l0, zero);
       store8(bd + c, select(lower, dv, load8(bd + c)));
       store8(need + c, _mm_and_si128(lower, one));
@@ -223,8 +333,45 @@ struct Sse2 {
     return c;
   }
 
+  // The first contribution (disparity d, costs x) to a rear row: see
+  // SadMatcher::fold_into_rear_rows.
+  BEELINE_SSE2_FN static int fold_first(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus,
+                                        std::uint16_t* minus, std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need,
+                                        int d, int c, int n) {
+    using namespace sse2_ops;
+    const __m128i none = _mm_set1_epi16(-1);  // sad_detail::cost_none, 0xFFFF
+    const __m128i one = _mm_set1_epi8(1);
+    const __m128i dv = _mm_set1_epi8(static_cast<char>(d));
+    for (; c + 16 <= n; c += 16) {
+      const __m128i x0 = load16(x + c), x1 = load16(x + c + 8);
+      store16(best + c, x0);
+      store16(best + c + 8, x1);
+      store16(prev + c, x0);
+      store16(prev + c + 8, x1);
+      store16(plus + c, none);
+      store16(plus + c + 8, none);
+      store16(minus + c, none);
+      store16(minus + c + 8, none);
+      store16(bd + c, dv);
+      store16(need + c, one);
+    }
+    for (; c + 8 <= n; c += 8) {
+      const __m128i x0 = load16(x + c);
+      store16(best + c, x0);
+      store16(prev + c, x0);
+      store16(plus + c, none);
+      store16(minus + c, none);
+      store8(bd + c, dv);
+      store8(need + c, one);
+    }
+    return c;
+  }
+
   // SadMatcher::decide_front_row without the uniqueness test, for columns
-  // c.. of a row of width w; the fit's neighbours are gathered lane by lane.
+  // c.. of a row of width w. The fit's neighbours, planes[best -+ 1][c], are
+  // gathered lane by lane: where the planes are equally spaced (as the
+  // matcher's are) by 16-bit offsets from planes[0] computed in the vector
+  // and extracted (pextrw, pinsrw), else through the plane pointers.
   BEELINE_SSE2_FN static int decide_front(const std::uint16_t* const* planes, int nd, int n, int r, int w,
                                           const std::uint8_t* best_d, const std::uint16_t* best_cost,
                                           const std::uint16_t* tex, int tex_threshold, disparity_q4* out, int c) {
@@ -233,15 +380,30 @@ struct Sse2 {
     const __m128i zero = _mm_setzero_si128();
     const __m128i last = _mm_set1_epi16(static_cast<short>(nd - 1));
     const __m128i thr = _mm_set1_epi16(static_cast<short>(tex_threshold));
+    const std::ptrdiff_t stride = nd > 1 ? planes[1] - planes[0] : 0;
+    bool strided = stride >= 0 && (nd - 1) * stride <= 65535;
+    for (int d = 2; d < nd && strided; ++d) strided = planes[d] == planes[0] + d * stride;
+    const __m128i stride16 = _mm_set1_epi16(static_cast<short>(stride));
     for (; c + 8 <= w; c += 8) {
       const __m128i best = _mm_unpacklo_epi8(load8(best_d + c), zero);
-      alignas(16) std::uint16_t cm[8], cp[8];
-      for (int l = 0; l < 8; ++l) {
-        const int b = best_d[c + l];
-        cm[l] = planes[b - (b > 0)][c + l];
-        cp[l] = planes[b + (b < nd - 1)][c + l];
+      __m128i cm, cp;
+      if (strided) {
+        // Offsets of planes[best - (best > 0)] and planes[min(best + 1, nd - 1)].
+        const __m128i om = _mm_mullo_epi16(_mm_subs_epu16(best, _mm_set1_epi16(1)), stride16);
+        const __m128i op = _mm_mullo_epi16(_mm_min_epi16(_mm_add_epi16(best, _mm_set1_epi16(1)), last), stride16);
+        cm = gather16(planes[0] + c, om);
+        cp = gather16(planes[0] + c, op);
+      } else {
+        alignas(16) std::uint16_t m[8], pl[8];
+        for (int l = 0; l < 8; ++l) {
+          const int b = best_d[c + l];
+          m[l] = planes[b - (b > 0)][c + l];
+          pl[l] = planes[b + (b < nd - 1)][c + l];
+        }
+        cm = load16(m);
+        cp = load16(pl);
       }
-      const __m128i q = subpixel_q4(load16(cm), load16(best_cost + c), load16(cp));
+      const __m128i q = subpixel_q4(cm, load16(best_cost + c), cp);
       const __m128i fit = _mm_and_si128(_mm_cmpgt_epi16(best, zero), _mm_cmplt_epi16(best, last));
       __m128i border = border_columns(c, r, w);
       if (nd < n) border = _mm_or_si128(border, _mm_cmpeq_epi16(best, last));
@@ -268,6 +430,40 @@ struct Sse2 {
       __m128i border = border_columns(c, r, w);
       if (dmax < n - 1) border = _mm_or_si128(border, _mm_cmpeq_epi16(best, top));
       store16(out + c, disparity_code(best, q, fit, border, zero));
+    }
+    return c;
+  }
+
+  // SadMatcher::check_row without lr_average, for columns c.. of a row of
+  // width w: the rear row k + dr of front disparity v, dr = round(v / 16),
+  // is at ring + ((slot0 + dr) mod n) w; its reverse disparity is gathered
+  // by 16-bit offsets, as decide_front's neighbours.
+  BEELINE_SSE2_FN static int check(const std::int16_t* ring, int slot0, int n, int w, int tol, disparity_q4* out,
+                                   int c) {
+    using namespace sse2_ops;
+    if (w > 32767 || (n - 1) * w > 65535 || slot0 < 0 || slot0 >= n) return c;
+    const __m128i minus1 = _mm_set1_epi16(-1);
+    const __m128i nv = _mm_set1_epi16(static_cast<short>(n));
+    const __m128i top = _mm_set1_epi16(static_cast<short>(n - 1));
+    const __m128i s0 = _mm_set1_epi16(static_cast<short>(slot0));
+    const __m128i w16 = _mm_set1_epi16(static_cast<short>(w));
+    const __m128i tolv = _mm_set1_epi16(static_cast<short>(tol < 32767 ? tol : 32767));  // |v - rv| <= 32767
+    const __m128i mismatch_code = _mm_set1_epi16(static_cast<short>(disparity_lr_mismatch));
+    for (; c + 8 <= w; c += 8) {
+      const __m128i v = load16(out + c);
+      const __m128i valid = _mm_cmpgt_epi16(v, minus1);
+      // dr (0 where v < 0; at most n - 1, which the matcher's disparities never exceed)
+      const __m128i dr = _mm_min_epi16(_mm_and_si128(valid, _mm_srai_epi16(_mm_add_epi16(v, _mm_set1_epi16(disparity_one / 2)),
+                                                                          disparity_frac_bits)),
+                                       top);
+      __m128i s = _mm_add_epi16(dr, s0);
+      s = _mm_sub_epi16(s, _mm_and_si128(_mm_cmpgt_epi16(s, top), nv));
+      const __m128i off = _mm_mullo_epi16(s, w16);
+      const __m128i rv = gather16(reinterpret_cast<const std::uint16_t*>(ring) + c, off);  // as int16 lanes
+      const __m128i diff = _mm_sub_epi16(v, rv);  // both in [0, 32767] where it counts
+      const __m128i far = _mm_cmpgt_epi16(_mm_max_epi16(diff, _mm_sub_epi16(_mm_setzero_si128(), diff)), tolv);
+      const __m128i reject = _mm_and_si128(valid, _mm_or_si128(_mm_cmplt_epi16(rv, _mm_setzero_si128()), far));
+      store16(out + c, select(reject, mismatch_code, v));
     }
     return c;
   }
