@@ -15,6 +15,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include "beeline/geometry/plane_fit.hpp"
+#include "beeline/geometry/ranging.hpp"
+#include "beeline/geometry/rays_generate.hpp"
 #include "scene.hpp"
 
 #if BEELINE_BENCH_HAVE_OPENCV
@@ -241,6 +244,28 @@ void BM_ours_frame(benchmark::State& state) {
 }
 BENCHMARK(BM_ours_frame)->Unit(benchmark::kMicrosecond);
 
+// The whole frame, to attitude: BM_ours_frame, then the guarded
+// closed-form plane fit of the map (geometry/plane_fit.hpp: two passes,
+// the second on the pixels whose predicted disparity is at least 0.375 px).
+beeline::RayTable<out_w, out_h> rays;  // static storage, as on the target
+float k_m_px = 0.0f;
+
+void BM_ours_frame_to_attitude(benchmark::State& state) {
+  std::vector<std::uint8_t> f(static_cast<std::size_t>(out_w) * out_h), r(f.size()), gf(f.size()), gr(f.size());
+  std::vector<beeline::disparity_q4> disp(f.size());
+  for (auto _ : state) {
+    remap_pair(ref->table_multi.view, f, r);
+    scharr_pair(f, r, gf, gr);
+    match_once(matcher_lr, gf, gr, disp);
+    beeline::PlaneEstimate<float> e;
+    beeline::Status st = beeline::fit_plane_guarded(beeline::ImageView<const beeline::disparity_q4>{disp.data(), out_w, out_h},
+                                                    rays, k_m_px, beeline::PlaneFitParams{}, e);
+    benchmark::DoNotOptimize(st);
+    benchmark::DoNotOptimize(e);
+  }
+}
+BENCHMARK(BM_ours_frame_to_attitude)->Unit(benchmark::kMicrosecond);
+
 #if BEELINE_BENCH_HAVE_OPENCV
 // ---------------------------------------------------------------- OpenCV
 
@@ -449,6 +474,55 @@ void BM_cv_frame(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_cv_frame)->Unit(benchmark::kMicrosecond);
+
+// A least-squares plane fit as a desktop tool does it: the valid
+// disparities' rays and values (px) into an N x 3 system, solved by
+// cv::solve through the normal equations (Cholesky). The rays (the same
+// table as ours, in float) are laid out as StereoBM's map: row c, column k.
+struct CvFit {
+  cv::Mat rays_t, a, b, q;
+  void setup() {
+    rays_t.create(out_w, out_h, CV_32FC3);
+    for (int c = 0; c < out_w; ++c)
+      for (int k = 0; k < out_h; ++k) {
+        float f[3];
+        rays.ray<float>(c, k, f);
+        rays_t.at<cv::Vec3f>(c, k) = cv::Vec3f(f[0], f[1], f[2]);
+      }
+    a.create(out_w * out_h, 3, CV_32F);
+    b.create(out_w * out_h, 1, CV_32F);
+  }
+  bool fit(const cv::Mat& disp) {  // CV_16S, Q4; invalid below 0
+    int n = 0;
+    for (int y = 0; y < disp.rows; ++y) {
+      const std::int16_t* d = disp.ptr<std::int16_t>(y);
+      const cv::Vec3f* f = rays_t.ptr<cv::Vec3f>(y);
+      for (int x = 0; x < disp.cols; ++x) {
+        if (d[x] < 0) continue;
+        float* row = a.ptr<float>(n);
+        row[0] = f[x][0], row[1] = f[x][1], row[2] = f[x][2];
+        b.at<float>(n) = static_cast<float>(d[x]) / 16.0f;
+        ++n;
+      }
+    }
+    return n >= 3 && cv::solve(a.rowRange(0, n), b.rowRange(0, n), q, cv::DECOMP_NORMAL | cv::DECOMP_CHOLESKY);
+  }
+};
+CvFit* cv_fit = nullptr;
+
+void BM_cv_frame_to_attitude(benchmark::State& state) {
+  cv::Mat f, r, sf, sr, gf, gr, disp;
+  CvPeer::TwoPassBuffers b;
+  for (auto _ : state) {
+    cvp->remap_pair(cvp->map1_t, cvp->map2_t, f, r);
+    CvPeer::scharr_pair(f, r, 1, 0, sf, sr, gf, gr);
+    cvp->two_pass(gf, gr, disp, b);
+    bool ok = cv_fit->fit(disp);
+    benchmark::DoNotOptimize(ok);
+    clobber(cv_fit->q);
+  }
+}
+BENCHMARK(BM_cv_frame_to_attitude)->Unit(benchmark::kMicrosecond);
 #endif
 
 // ---------------------------------------------------------------- set-up report
@@ -557,9 +631,21 @@ int main(int argc, char** argv) {
   ref = &reference;
   bench::require(matcher_lr.configure(bench::match_params(true), out_w, out_h), "configure");
   bench::require(matcher_nolr.configure(bench::match_params(false), out_w, out_h), "configure");
+  {
+    beeline::RayParams rp;
+    rp.width = out_w;
+    rp.height = out_h;
+    beeline::Ranging<float> rng;
+    bench::require(beeline::generate_ray_table(rp, rays), "rays");
+    bench::require(beeline::make_ranging(0.2f, out_h, static_cast<float>(rp.r_max), rng), "ranging");
+    k_m_px = rng.k_m_px;
+  }
 #if BEELINE_BENCH_HAVE_OPENCV
   static CvPeer peer;
   cvp = &peer;
+  static CvFit fit;
+  fit.setup();
+  cv_fit = &fit;
 #endif
   report_setup();
   register_backend(matchers_scalar);
