@@ -227,15 +227,23 @@ void register_backend(BackendMatchers<Backend>& ms) {
               beeline::to_string(bench::Matcher::backend::target));
 }
 
-// The whole frame so far: remap x2 (multi-tap default) + scharr_u8 x2 + bidirectional match.
-void BM_ours_frame(benchmark::State& state) {
-  std::vector<std::uint8_t> f(static_cast<std::size_t>(out_w) * out_h), r(f.size()), gf(f.size()), gr(f.size());
-  std::vector<beeline::disparity_q4> disp(f.size());
-  for (auto _ : state) {
+// The images between the stages of one frame.
+struct FrameImages {
+  std::vector<std::uint8_t> f, r, gf, gr;
+  std::vector<beeline::disparity_q4> disp;
+  FrameImages() : f(static_cast<std::size_t>(out_w) * out_h), r(f.size()), gf(f.size()), gr(f.size()), disp(f.size()) {}
+  // remap x2 (multi-tap default) + scharr_u8 x2 + bidirectional match.
+  void run() {
     remap_pair(ref->table_multi.view, f, r);
     scharr_pair(f, r, gf, gr);
     match_once(matcher_lr, gf, gr, disp);
   }
+};
+
+// The whole frame so far: remap x2 (multi-tap default) + scharr_u8 x2 + bidirectional match.
+void BM_ours_frame(benchmark::State& state) {
+  FrameImages im;
+  for (auto _ : state) im.run();
   // Two tables (one per camera on a real rig), the matcher, and the images
   // between stages: 2 remapped + 2 gradient (8 bit) + 1 disparity (16 bit).
   const std::size_t px = static_cast<std::size_t>(out_w) * out_h;
@@ -251,15 +259,13 @@ beeline::RayTable<out_w, out_h> rays;  // static storage, as on the target
 float k_m_px = 0.0f;
 
 void BM_ours_frame_to_attitude(benchmark::State& state) {
-  std::vector<std::uint8_t> f(static_cast<std::size_t>(out_w) * out_h), r(f.size()), gf(f.size()), gr(f.size());
-  std::vector<beeline::disparity_q4> disp(f.size());
+  FrameImages im;
   for (auto _ : state) {
-    remap_pair(ref->table_multi.view, f, r);
-    scharr_pair(f, r, gf, gr);
-    match_once(matcher_lr, gf, gr, disp);
+    im.run();
     beeline::PlaneEstimate<float> e;
-    beeline::Status st = beeline::fit_plane_guarded(beeline::ImageView<const beeline::disparity_q4>{disp.data(), out_w, out_h},
-                                                    rays, k_m_px, beeline::PlaneFitParams{}, e);
+    beeline::Status st = beeline::fit_plane_guarded(
+        beeline::ImageView<const beeline::disparity_q4>{im.disp.data(), out_w, out_h}, rays, k_m_px,
+        beeline::PlaneFitParams{}, e);
     benchmark::DoNotOptimize(st);
     benchmark::DoNotOptimize(e);
   }
@@ -463,14 +469,21 @@ BENCHMARK(BM_cv_stereobm_two_pass_lr)->Unit(benchmark::kMicrosecond);
 
 // OpenCV's chain: remap x2 (maps straight to StereoBM's layout), Scharr x2 +
 // conversion, StereoBM two-pass with the left-right check.
-void BM_cv_frame(benchmark::State& state) {
+struct CvFrame {
   cv::Mat f, r, sf, sr, gf, gr, disp;
   CvPeer::TwoPassBuffers b;
-  for (auto _ : state) {
+  void run() {
     cvp->remap_pair(cvp->map1_t, cvp->map2_t, f, r);
     CvPeer::scharr_pair(f, r, 1, 0, sf, sr, gf, gr);
     cvp->two_pass(gf, gr, disp, b);
-    clobber(disp);
+  }
+};
+
+void BM_cv_frame(benchmark::State& state) {
+  CvFrame fr;
+  for (auto _ : state) {
+    fr.run();
+    clobber(fr.disp);
   }
 }
 BENCHMARK(BM_cv_frame)->Unit(benchmark::kMicrosecond);
@@ -511,13 +524,10 @@ struct CvFit {
 CvFit* cv_fit = nullptr;
 
 void BM_cv_frame_to_attitude(benchmark::State& state) {
-  cv::Mat f, r, sf, sr, gf, gr, disp;
-  CvPeer::TwoPassBuffers b;
+  CvFrame fr;
   for (auto _ : state) {
-    cvp->remap_pair(cvp->map1_t, cvp->map2_t, f, r);
-    CvPeer::scharr_pair(f, r, 1, 0, sf, sr, gf, gr);
-    cvp->two_pass(gf, gr, disp, b);
-    bool ok = cv_fit->fit(disp);
+    fr.run();
+    bool ok = cv_fit->fit(fr.disp);
     benchmark::DoNotOptimize(ok);
     clobber(cv_fit->q);
   }
