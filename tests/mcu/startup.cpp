@@ -5,7 +5,11 @@
 // (-semihosting-config arg=...), and its status handed back to the host.
 // Unlike the firmware (examples/firmware), the tests use newlib in full:
 // its heap, stdio and the C++ runtime with exceptions, which GoogleTest needs.
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 
@@ -96,15 +100,15 @@ extern "C" {
 void* __dso_handle = nullptr;
 void _init() {}
 void _fini() {}
-int mkdir(const char*, unsigned) {
+int mkdir(const char*, mode_t) {
   errno = ENOSYS;
   return -1;
 }
-char* getcwd(char*, unsigned) {
+char* getcwd(char*, std::size_t) {
   errno = ENOSYS;
   return nullptr;
 }
-int getentropy(void*, unsigned) {
+int getentropy(void*, std::size_t) {
   errno = ENOSYS;
   return -1;
 }
