@@ -230,6 +230,88 @@ void expect_box_sums_exact() {
     }
 }
 
+// Backend::argmin and Backend::fold alone, on arbitrary state (not only the
+// states the matcher makes), against plain per-column code written from
+// sad.hpp's description: the lowest cost and the lowest d on ties; the fold's
+// minus taken where the flag is set, and a new minimum at x <= best. Costs
+// drawn from a few values (ties everywhere) or the whole 16-bit range, every
+// row length up to 70 and a few plane counts; the columns past the one the
+// backend returns are left to the scalar loop and must be untouched.
+template <typename Backend>
+void expect_argmin_and_fold_exact() {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> any(0, 65535), few(0, 4), bit(0, 1), dist(0, 63);
+  const std::uint16_t tie_values[5] = {0, 1, 2, 32768, 65535};  // and the sign bit of a 16-bit lane
+  auto cost = [&](bool ties) { return ties ? tie_values[few(rng)] : static_cast<std::uint16_t>(any(rng)); };
+  constexpr std::uint16_t guard16 = 0xBEEF;
+  constexpr std::uint8_t guard8 = 0xA5;
+  for (int n = 0; n <= 70; ++n)
+    for (int count : {1, 2, 3, 16, 64}) {
+      const bool ties = (n + count) % 2 == 0;
+      const auto un = static_cast<std::size_t>(n);
+      std::vector<std::vector<std::uint16_t>> planes(static_cast<std::size_t>(count), std::vector<std::uint16_t>(un + 1));
+      std::vector<const std::uint16_t*> ptr;
+      for (auto& p : planes) {
+        for (auto& v : p) v = cost(ties);
+        ptr.push_back(p.data());
+      }
+      std::vector<std::uint16_t> best_cost(un + 1, guard16);
+      std::vector<std::uint8_t> best_d(un + 1, guard8);
+      const int c = Backend::argmin(ptr.data(), count, best_cost.data(), best_d.data(), 0, n);
+      ASSERT_GE(c, 0);
+      ASSERT_LE(c, n);
+      if (Backend::target != beeline::Target::scalar) {
+        ASSERT_GT(c, n - 16) << "n " << n;
+      }
+      for (int k = 0; k < n + 1; ++k) {
+        const auto uk = static_cast<std::size_t>(k);
+        if (k >= c) {
+          ASSERT_EQ(best_cost[uk], guard16) << "argmin wrote column " << k << " past " << c;
+          ASSERT_EQ(best_d[uk], guard8) << "argmin wrote column " << k << " past " << c;
+          continue;
+        }
+        int want_d = 0;
+        for (int d = 1; d < count; ++d)
+          if (planes[static_cast<std::size_t>(d)][uk] < planes[static_cast<std::size_t>(want_d)][uk]) want_d = d;
+        ASSERT_EQ(best_d[uk], want_d) << "n " << n << " count " << count << " column " << k;
+        ASSERT_EQ(best_cost[uk], planes[static_cast<std::size_t>(want_d)][uk]) << "n " << n << " column " << k;
+      }
+
+      // The fold of one plane, d = count - 1, into random state.
+      const int d = std::min(count - 1, 62);
+      std::vector<std::uint16_t> x(un + 1), best(un + 1), plus(un + 1), minus(un + 1), prev(un + 1);
+      std::vector<std::uint8_t> bd(un + 1), need(un + 1);
+      for (std::size_t k = 0; k <= un; ++k) {
+        x[k] = cost(ties), best[k] = cost(ties), plus[k] = cost(ties), minus[k] = cost(ties), prev[k] = cost(ties);
+        bd[k] = static_cast<std::uint8_t>(dist(rng)), need[k] = static_cast<std::uint8_t>(bit(rng));
+      }
+      auto best2 = best, plus2 = plus, minus2 = minus, prev2 = prev;
+      auto bd2 = bd, need2 = need;
+      const int cf = Backend::fold(x.data(), best2.data(), plus2.data(), minus2.data(), prev2.data(), bd2.data(),
+                                   need2.data(), d, 0, n);
+      ASSERT_GE(cf, 0);
+      ASSERT_LE(cf, n);
+      if (Backend::target != beeline::Target::scalar) {
+        ASSERT_GT(cf, n - 16) << "n " << n;
+      }
+      for (std::size_t k = 0; k <= un; ++k) {
+        if (static_cast<int>(k) < cf) {
+          const bool lower = x[k] <= best[k];
+          ASSERT_EQ(minus2[k], need[k] != 0 ? x[k] : minus[k]) << "fold, n " << n << " column " << k;
+          ASSERT_EQ(plus2[k], lower ? prev[k] : plus[k]) << "fold, n " << n << " column " << k;
+          ASSERT_EQ(best2[k], lower ? x[k] : best[k]) << "fold, n " << n << " column " << k;
+          ASSERT_EQ(bd2[k], lower ? d : bd[k]) << "fold, n " << n << " column " << k;
+          ASSERT_EQ(need2[k], lower ? 1 : 0) << "fold, n " << n << " column " << k;
+          ASSERT_EQ(prev2[k], x[k]) << "fold, n " << n << " column " << k;
+        } else {
+          ASSERT_TRUE(best2[k] == best[k] && plus2[k] == plus[k] && minus2[k] == minus[k] && prev2[k] == prev[k] &&
+                      bd2[k] == bd[k] && need2[k] == need[k])
+              << "fold wrote column " << k << " past " << cf;
+        }
+      }
+    }
+}
+
 TEST(SadSimd, DefaultBackendIsTheBuildTarget) {
   using Default = beeline::SadMatcher<max_w, max_d>::backend;
 #if BEELINE_TARGET_AVX2
@@ -255,7 +337,11 @@ TEST(SadSimd, ScalarIsDeterministic) { check_backend<be::Scalar>(); }
 #if BEELINE_TARGET_DSP && BEELINE_HAVE_DSP_BACKEND
 // The Cortex-M DSP backend (usada8, sadd16): run on the board (tests/mcu).
 TEST(SadSimd, DspMatchesScalar) { check_backend<be::Dsp>(); }
+TEST(SadSimd, DspBoxSumsExact) { expect_box_sums_exact<be::Dsp>(); }
+TEST(SadSimd, DspArgminAndFoldExact) { expect_argmin_and_fold_exact<be::Dsp>(); }
 #endif
+
+TEST(SadSimd, ScalarArgminAndFoldExact) { expect_argmin_and_fold_exact<be::Scalar>(); }
 
 #if BEELINE_HAVE_X86_BACKENDS
 TEST(SadSimd, Sse2MatchesScalar) {
@@ -308,6 +394,16 @@ TEST(SadSimd, Avx2BoxSumsExact) {
   if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
   expect_box_sums_exact<be::Avx2>();
 }
+
+TEST(SadSimd, Sse2ArgminAndFoldExact) {
+  if (!__builtin_cpu_supports("sse2")) GTEST_SKIP() << "no SSE2 on this CPU";
+  expect_argmin_and_fold_exact<be::Sse2>();
+}
+
+TEST(SadSimd, Avx2ArgminAndFoldExact) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
+  expect_argmin_and_fold_exact<be::Avx2>();
+}
 #endif
 
 #if BEELINE_HAVE_NEON_BACKEND
@@ -315,6 +411,8 @@ TEST(SadSimd, Avx2BoxSumsExact) {
 TEST(SadSimd, NeonMatchesScalar) { check_backend<be::Neon>(); }
 
 TEST(SadSimd, NeonBoxSumsExact) { expect_box_sums_exact<be::Neon>(); }
+
+TEST(SadSimd, NeonArgminAndFoldExact) { expect_argmin_and_fold_exact<be::Neon>(); }
 
 // As Sse2SubpixelFitMatchesScalar: the exact quotient (a float division on
 // AArch64, a corrected reciprocal estimate on ARMv7) against the integer one.

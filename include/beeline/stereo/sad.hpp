@@ -331,7 +331,8 @@ class SadMatcher {
     const int r = params_.cols() / 2;  // border columns
     const int uniq = params_.uniqueness_percent;
     const std::uint16_t* planes[64];
-    for (int d = 0; d < nd; ++d) planes[d] = plane(cost, d);
+    planes[0] = plane(cost, 0);  // nd >= 1; set apart so that the compiler sees it set
+    for (int d = 1; d < nd; ++d) planes[d] = plane(cost, d);
     argmin_planes(planes, nd);
     // The backend decides without the uniqueness test only.
     const int c_start = uniq > 0 ? 0

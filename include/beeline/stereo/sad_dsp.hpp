@@ -10,11 +10,18 @@
 //    zero; no GE flags involved); the bytes are widened to two 16-bit lanes
 //    (__uxtb16) and added or subtracted with __uadd16 / __usub16, which wrap
 //    as the scalar uint16 arithmetic does.
-//  - box sums: a running sum along the row, 2 operations per column instead
-//    of the 2r + 1 of the direct sum (which sad.hpp keeps so that wide SIMD
-//    vectorises). Equal modulo 2^16 at every step, and the true window sums
-//    fit 16 bits, so the result is the same integer.
-//  - the other loops (winner-take-all, fold, decisions) stay scalar.
+//  - box sums: a running sum along the row, two columns a step in the two
+//    16-bit lanes of a word, instead of the 2r + 1 additions of the direct
+//    sum (which sad.hpp keeps so that wide SIMD vectorises). Equal modulo
+//    2^16 at every step, and the true window sums fit 16 bits, so the result
+//    is the same integer.
+//  - winner-take-all and fold: two columns per word. __usub16 sets the GE
+//    flags of each 16-bit lane (no borrow: the first operand is not lower),
+//    and __sel picks each lane by them, so a compare and its selects are
+//    two instructions; g++ and clang model the GE flags, so the selects stay
+//    with their compare. The per-column bytes (d, the fold's flag) travel as
+//    16-bit lanes and are packed back on the store.
+//  - the decisions and the check stay scalar.
 //
 // Compiled when the compiler targets the DSP extension (__ARM_FEATURE_DSP
 // with g++ or clang): BEELINE_HAVE_DSP_BACKEND (core/target.hpp). Elsewhere
@@ -74,9 +81,20 @@ inline int absdiff_rows(const std::uint8_t* a, const std::uint8_t* b, const std:
   return c;
 }
 
+// Bytes p[0], p[1] as the 16-bit lanes of a word, and back.
+inline std::uint32_t load_bytes2(const std::uint8_t* p) noexcept {
+  return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 16;
+}
+inline void store_bytes2(std::uint8_t* p, std::uint32_t lanes) noexcept {  // lanes <= 255 each
+  p[0] = static_cast<std::uint8_t>(lanes);
+  p[1] = static_cast<std::uint8_t>(lanes >> 16);
+}
+
+constexpr std::uint32_t lanes_one = 0x00010001u;
+
 }  // namespace dsp_ops
 
-// The winner-take-all, fold and decisions stay Scalar's (empty bodies).
+// The decisions and the check stay Scalar's (empty bodies).
 struct Dsp : Scalar {
   static constexpr Target target = Target::dsp;
 
@@ -93,17 +111,106 @@ struct Dsp : Scalar {
     return dsp_ops::absdiff_rows<true>(a_in, b_in, a_out, b_out, v, c, n);
   }
 
-  // out[c] = in[c] + ... + in[c + taps - 1], as a running sum (16-bit wrapping).
+  // out[c] = in[c] + ... + in[c + taps - 1], as a running sum (16-bit
+  // wrapping), two columns a step: with E(m) the lanes (in[m + taps] - in[m],
+  // in[m + 1 + taps] - in[m + 1]), the pair (out[k + 2], out[k + 3]) is
+  // (out[k], out[k + 1]) + E(k) + E(k + 1), and E(k + 1) is made of the high
+  // lane of E(k) and the low lane of E(k + 2), the next step's load. Reads
+  // in[c .. n + taps - 2] only; the last columns are finished one at a time.
   static int box_sum(const std::uint16_t* in, std::uint16_t* out, int taps, int c, int n) noexcept {
+    using namespace dsp_ops;
     if (c >= n || taps < 1) return c;
-    std::uint32_t s = 0;
-    for (int j = 0; j < taps; ++j) s += in[c + j];
-    out[c] = static_cast<std::uint16_t>(s);
-    for (int k = c + 1; k < n; ++k) {
-      s += static_cast<std::uint32_t>(in[k + taps - 1]) - in[k - 1];
-      out[k] = static_cast<std::uint16_t>(s);
+    std::uint32_t s0 = 0, s1 = 0;
+    for (int j = 0; j < taps; ++j) s0 += in[c + j];
+    int k = c;
+    if (n - c >= 5) {
+      for (int j = 1; j <= taps; ++j) s1 += in[c + j];
+      std::uint32_t pair = (s0 & 0xFFFFu) | s1 << 16;
+      std::uint32_t e = __usub16(load32(in + k + taps), load32(in + k));
+      for (; k + 5 <= n; k += 2) {
+        store32(out + k, pair);
+        const std::uint32_t e2 = __usub16(load32(in + k + 2 + taps), load32(in + k + 2));  // in[.. k + 3 + taps]
+        pair = __uadd16(pair, __uadd16(e, (e >> 16) | (e2 << 16)));
+        e = e2;
+      }
+      s0 = pair & 0xFFFFu;  // out[k], not yet stored
+    }
+    out[k] = static_cast<std::uint16_t>(s0);
+    for (++k; k < n; ++k) {
+      s0 += static_cast<std::uint32_t>(in[k + taps - 1]) - in[k - 1];
+      out[k] = static_cast<std::uint16_t>(s0);
     }
     return n;
+  }
+
+  // The lowest of planes[0..count)[c] and its d (the lowest on ties), four
+  // columns (two words) at a time, kept in registers across the planes:
+  // __usub16(p, best) sets GE where p >= best, where best and its d are kept.
+  static int argmin(const std::uint16_t* const* planes, int count, std::uint16_t* best_cost, std::uint8_t* best_d,
+                    int c, int n) noexcept {
+    using namespace dsp_ops;
+    for (; c + 4 <= n; c += 4) {
+      std::uint32_t b0 = load32(planes[0] + c), b1 = load32(planes[0] + c + 2);
+      std::uint32_t d0 = 0, d1 = 0, dv = 0;
+      for (int d = 1; d < count; ++d) {
+        dv += lanes_one;
+        const std::uint32_t p0 = load32(planes[d] + c), p1 = load32(planes[d] + c + 2);
+        (void)__usub16(p0, b0);
+        b0 = __sel(b0, p0);
+        d0 = __sel(d0, dv);
+        (void)__usub16(p1, b1);
+        b1 = __sel(b1, p1);
+        d1 = __sel(d1, dv);
+      }
+      store32(best_cost + c, b0);
+      store32(best_cost + c + 2, b1);
+      const std::uint32_t lo = d0 | d0 >> 8, hi = d1 | d1 >> 8;  // the d of 2 columns in the low 16 bits each
+      store32(best_d + c, (lo & 0xFFFFu) | hi << 16);
+    }
+    return c;
+  }
+
+  // The fold of plane d into the rear rows' running minima (sad.hpp's
+  // fold_into_rear_rows), two columns a step.
+  static int fold(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus, std::uint16_t* minus,
+                  std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need, int d, int c, int n) noexcept {
+    using namespace dsp_ops;
+    const std::uint32_t dv = static_cast<std::uint32_t>(d) * lanes_one;
+    for (; c + 2 <= n; c += 2) {
+      const std::uint32_t xv = load32(x + c);
+      (void)__usub16(load_bytes2(need + c), lanes_one);  // GE: need != 0
+      store32(minus + c, __sel(xv, load32(minus + c)));
+      const std::uint32_t b = load32(best + c);
+      (void)__usub16(b, xv);  // GE: x <= best, lower
+      store32(plus + c, __sel(load32(prev + c), load32(plus + c)));
+      store32(best + c, __sel(xv, b));
+      store_bytes2(bd + c, __sel(dv, load_bytes2(bd + c)));
+      store_bytes2(need + c, __sel(lanes_one, 0));
+      store32(prev + c, xv);
+    }
+    return c;
+  }
+
+  // The first contribution to a rear row: its state starts from plane d.
+  static int fold_first(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus, std::uint16_t* minus,
+                        std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need, int d, int c, int n) noexcept {
+    using namespace dsp_ops;
+    const std::uint32_t none = 0xFFFFFFFFu;  // sad_detail::cost_none in both lanes
+    const std::uint32_t dv = static_cast<std::uint32_t>(d) * 0x01010101u;
+    for (; c + 4 <= n; c += 4) {
+      const std::uint32_t x0 = load32(x + c), x1 = load32(x + c + 2);
+      store32(best + c, x0);
+      store32(best + c + 2, x1);
+      store32(prev + c, x0);
+      store32(prev + c + 2, x1);
+      store32(plus + c, none);
+      store32(plus + c + 2, none);
+      store32(minus + c, none);
+      store32(minus + c + 2, none);
+      store32(bd + c, dv);
+      store32(need + c, 0x01010101u);
+    }
+    return c;
   }
 };
 
