@@ -8,7 +8,7 @@
 //  - column sums (accumulate_absdiff, slide_absdiff): 4 columns per step.
 //    |a - b| per byte is __uqsub8(a, b) | __uqsub8(b, a) (one of the two is
 //    zero; no GE flags involved); the bytes are widened to two 16-bit lanes
-//    (__uxtb16) and added or subtracted with __uadd16 / __usub16, which wrap
+//    (__uxtb16 and the halfword packs PKHBT / PKHTB) and added or subtracted with __uadd16 / __usub16, which wrap
 //    as the scalar uint16 arithmetic does.
 //  - box sums: a running sum along the row, two columns a step in the two
 //    16-bit lanes of a word, instead of the 2r + 1 additions of the direct
@@ -52,12 +52,34 @@ inline void store32(void* p, std::uint32_t v) noexcept { std::memcpy(p, &v, size
 // |a - b| of each of the four bytes.
 inline std::uint32_t absdiff8(std::uint32_t a, std::uint32_t b) noexcept { return __uqsub8(a, b) | __uqsub8(b, a); }
 
-// Bytes [b0 b1 b2 b3] as the 16-bit lanes of two words: (b0, b1) and (b2, b3).
+// Halfword packing, PKHBT and PKHTB: g++ does not make them from the C
+// expressions (it emits two instructions each), and the widening below is
+// most of the column-sum loop. No flags are touched.
+inline std::uint32_t pkhbt(std::uint32_t a, std::uint32_t b) noexcept {  // a[15:0] | b[15:0] << 16
+  std::uint32_t r;
+  __asm__("pkhbt %0, %1, %2, lsl #16" : "=r"(r) : "r"(a), "r"(b));
+  return r;
+}
+inline std::uint32_t pkhtb(std::uint32_t a, std::uint32_t b) noexcept {  // a[31:16] << 16 | b[31:16]
+  std::uint32_t r;
+  __asm__("pkhtb %0, %1, %2, asr #16" : "=r"(r) : "r"(a), "r"(b));
+  return r;
+}
+inline std::uint32_t uxtb16_ror8(std::uint32_t x) noexcept {  // bytes 1 and 3 as 16-bit lanes
+  std::uint32_t r;
+  __asm__("uxtb16 %0, %1, ror #8" : "=r"(r) : "r"(x));
+  return r;
+}
+
+// Bytes [b0 b1 b2 b3] as the 16-bit lanes of two words, (b0, b1) and (b2, b3), and back.
 inline void widen(std::uint32_t x, std::uint32_t& lo, std::uint32_t& hi) noexcept {
-  const std::uint32_t even = __uxtb16(x);                  // b0 | b2 << 16
-  const std::uint32_t odd = __uxtb16((x >> 8) | (x << 24));  // b1 | b3 << 16 (a rotated operand)
-  lo = (even & 0xFFFFu) | (odd << 16);                     // b0 | b1 << 16
-  hi = (even >> 16) | (odd & 0xFFFF0000u);                 // b2 | b3 << 16
+  const std::uint32_t even = __uxtb16(x);   // b0 | b2 << 16
+  const std::uint32_t odd = uxtb16_ror8(x);  // b1 | b3 << 16
+  lo = pkhbt(even, odd);
+  hi = pkhtb(odd, even);
+}
+inline std::uint32_t narrow(std::uint32_t lo, std::uint32_t hi) noexcept {  // lanes <= 255
+  return pkhbt(lo, hi) | pkhtb(hi, lo) << 8;
 }
 
 // v += |a - b| [- |a_out - b_out|] on 4 columns at a time (b rows null: 128).
@@ -81,13 +103,13 @@ inline int absdiff_rows(const std::uint8_t* a, const std::uint8_t* b, const std:
   return c;
 }
 
-// Bytes p[0], p[1] as the 16-bit lanes of a word, and back.
+// Bytes p[0], p[1] as the 16-bit lanes of a word, and back (lanes <= 255).
 inline std::uint32_t load_bytes2(const std::uint8_t* p) noexcept {
   return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 16;
 }
-inline void store_bytes2(std::uint8_t* p, std::uint32_t lanes) noexcept {  // lanes <= 255 each
-  p[0] = static_cast<std::uint8_t>(lanes);
-  p[1] = static_cast<std::uint8_t>(lanes >> 16);
+inline void store_bytes2(std::uint8_t* p, std::uint32_t lanes) noexcept {
+  const auto v = static_cast<std::uint16_t>(lanes | lanes >> 8);  // p[0] | p[1] << 8: one halfword store
+  std::memcpy(p, &v, sizeof v);
 }
 
 constexpr std::uint32_t lanes_one = 0x00010001u;
@@ -127,6 +149,14 @@ struct Dsp : Scalar {
       for (int j = 1; j <= taps; ++j) s1 += in[c + j];
       std::uint32_t pair = (s0 & 0xFFFFu) | s1 << 16;
       std::uint32_t e = __usub16(load32(in + k + taps), load32(in + k));
+      for (; k + 7 <= n; k += 4) {  // two steps an iteration: the loop's compare and branch are a fifth of a step
+        store32(out + k, pair);
+        const std::uint32_t e2 = __usub16(load32(in + k + 2 + taps), load32(in + k + 2));  // in[.. k + 3 + taps]
+        pair = __uadd16(pair, __uadd16(e, (e >> 16) | (e2 << 16)));
+        store32(out + k + 2, pair);
+        e = __usub16(load32(in + k + 4 + taps), load32(in + k + 4));  // in[.. k + 5 + taps]
+        pair = __uadd16(pair, __uadd16(e2, (e2 >> 16) | (e << 16)));
+      }
       for (; k + 5 <= n; k += 2) {
         store32(out + k, pair);
         const std::uint32_t e2 = __usub16(load32(in + k + 2 + taps), load32(in + k + 2));  // in[.. k + 3 + taps]
@@ -164,14 +194,15 @@ struct Dsp : Scalar {
       }
       store32(best_cost + c, b0);
       store32(best_cost + c + 2, b1);
-      const std::uint32_t lo = d0 | d0 >> 8, hi = d1 | d1 >> 8;  // the d of 2 columns in the low 16 bits each
-      store32(best_d + c, (lo & 0xFFFFu) | hi << 16);
+      store32(best_d + c, narrow(d0, d1));
     }
     return c;
   }
 
   // The fold of plane d into the rear rows' running minima (sad.hpp's
-  // fold_into_rear_rows), two columns a step.
+  // fold_into_rear_rows), two columns a step. (Four a step, or the row in
+  // two passes, keeps more row pointers live than the core's 13 registers
+  // hold, and the spills cost more than they save.)
   static int fold(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus, std::uint16_t* minus,
                   std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need, int d, int c, int n) noexcept {
     using namespace dsp_ops;
