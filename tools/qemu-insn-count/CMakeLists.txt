@@ -9,3 +9,7 @@ project(qemu_insn_count LANGUAGES C)
 add_library(insn_count MODULE insn_count.c)
 set_target_properties(insn_count PROPERTIES C_STANDARD 11 C_VISIBILITY_PRESET hidden)
 target_compile_options(insn_count PRIVATE -Wall -Wextra -Wpedantic -Werror)
+# The per-block profile (insn_profile.c) for tools/qemu-insn-count/profile_firmware.sh.
+add_library(insn_profile MODULE insn_profile.c)
+set_target_properties(insn_profile PROPERTIES C_STANDARD 11 C_VISIBILITY_PRESET hidden)
+target_compile_options(insn_profile PRIVATE -Wall -Wextra -Wpedantic -Werror)
