@@ -5,13 +5,17 @@
 // multiples of the vector lengths; 1 x 1; every code, so every tap count
 // 1..64; unmapped pixels; codes in runs of every length and changing at every
 // pixel), row strips through remap_rows, raw images from 2 x 2 to 1280 x 960
-// with padded strides, the accumulator's worst case (all-255 raw, 64 taps),
+// with padded strides, raw sizes and strides at 2^15 - 1 and 2^15, the
+// accumulator's worst case (all-255 raw, 64 taps),
 // camera tables from generate.hpp, and corrupt tables (taps outside the raw
 // image, weights above 128, bad codes, codes claiming the wrong number of
-// taps, bad row spans, raw images under 2 x 2). Each backend runs where the
+// taps, bad row spans, raw images under 2 x 2; weights above 128 on half
+// the taps). Each backend runs where the
 // CPU supports it (the x86 backends are compiled into every x86 build and
 // chosen at run time by the CPU's features; the NEON backend into every
-// AArch64 and ARMv7-A NEON build, run under qemu-user in CI). The default
+// AArch64 and ARMv7-A NEON build, run under qemu-user in CI; the Cortex-M
+// DSP backend into every build for a core with the DSP extension, run on the
+// Cortex-M7 board by tests/mcu). The default
 // backend is also checked against a double-precision reference written here
 // (and by remap_test.cpp).
 #include <gtest/gtest.h>
@@ -234,6 +238,49 @@ void extremes(std::mt19937& rng) {
   }
 }
 
+// Raw images at the DSP backend's limits (sizes and stride below 2^15: the
+// offset's signed 16-bit halves) and just past them (handed back).
+template <typename Backend>
+void near_limits(std::mt19937& rng) {
+  Tally tally;
+  for (int w : {1, 7, 40}) {
+    expect_same<Backend>(make_case(rng, w, 2, 32767, 3, Codes::constant_rows, -1, 0, Pixels::noise, 0),
+                         "32767 wide", tally);
+    expect_same<Backend>(make_case(rng, w, 2, 32766, 3, Codes::constant_rows, -1, 0, Pixels::noise, 1),
+                         "stride 32767", tally);
+    expect_same<Backend>(make_case(rng, w, 2, 32767, 3, Codes::constant_rows, -1, 0, Pixels::noise, 1),
+                         "stride 32768", tally);
+    expect_same<Backend>(make_case(rng, w, 2, 3, 32767, Codes::runs, -1, 0, Pixels::noise, 0), "32767 high", tally);
+    expect_same<Backend>(make_case(rng, w, 2, 3, 32768, Codes::runs, -1, 0, Pixels::noise, 0), "32768 high", tally);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+  EXPECT_EQ(tally.corrupt, 0);
+}
+
+// Weights above 128 on half the taps: fx only, fy only, or either. The
+// specification computes them modulo 2^32 and a backend must hand the row
+// back to it. A backend that took them would be off by a few units of the
+// Q14 sum per tap, which shows only in the rounding of some pixels, and only
+// if nothing else in the row sends it back: hence many pixels, and one kind
+// of weight per table.
+template <typename Backend>
+void heavy_weights(std::mt19937& rng) {
+  Tally tally;
+  for (int i = 0; i < 60; ++i) {
+    Case c = make_case(rng, pick(rng, 1, 3) == 1 ? pick(rng, 1, 30) : pick(rng, 30, 220), pick(rng, 1, 6),
+                       pick(rng, 2, 60), pick(rng, 2, 50), i % 2 ? Codes::runs : Codes::constant_rows, -1, 5);
+    const int kind = i % 3;  // fx, fy, either
+    for (RemapTap& t : c.taps) {
+      if (pick(rng, 0, 1)) continue;
+      const bool fx = kind == 0 || (kind == 2 && pick(rng, 0, 1));
+      (fx ? t.fx : t.fy) = static_cast<std::uint8_t>(pick(rng, 129, 255));
+    }
+    expect_same<Backend>(c, "heavy weights " + std::to_string(i), tally);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+  EXPECT_EQ(tally.corrupt, 0);
+}
+
 // Tables from the camera model (generate.hpp), as a user makes them.
 template <typename Backend>
 void camera_tables(std::mt19937& rng) {
@@ -393,6 +440,16 @@ void check_backend() {
     SCOPED_TRACE("corrupt tables");
     corrupt_tables<Backend>(rng);
   }
+  if (::testing::Test::HasFatalFailure()) return;
+  {
+    SCOPED_TRACE("near the 16-bit limits");
+    near_limits<Backend>(rng);
+  }
+  if (::testing::Test::HasFatalFailure()) return;
+  {
+    SCOPED_TRACE("weights above 128");
+    heavy_weights<Backend>(rng);
+  }
 }
 
 TEST(RemapSimd, DefaultBackendIsTheBuildTarget) {
@@ -402,6 +459,8 @@ TEST(RemapSimd, DefaultBackendIsTheBuildTarget) {
   EXPECT_EQ(rb::Default::target, beeline::Target::sse2);
 #elif BEELINE_TARGET_NEON
   EXPECT_EQ(rb::Default::target, beeline::Target::neon);
+#elif BEELINE_TARGET_DSP && BEELINE_HAVE_DSP_BACKEND
+  EXPECT_EQ(rb::Default::target, beeline::Target::dsp);
 #else
   EXPECT_EQ(rb::Default::target, beeline::Target::scalar);
 #endif
@@ -468,6 +527,12 @@ TEST(RemapSimd, Avx2MatchesScalar) {
 #if BEELINE_HAVE_NEON_BACKEND
 // Every NEON build targets a CPU with NEON: no run-time check.
 TEST(RemapSimd, NeonMatchesScalar) { check_backend<rb::Neon>(); }
+#endif
+
+#if BEELINE_HAVE_DSP_BACKEND
+// The Cortex-M DSP backend: run on the Cortex-M7 board (tests/mcu), and on
+// ARMv7-A, which has the same SIMD32 instructions.
+TEST(RemapSimd, DspMatchesScalar) { check_backend<rb::Dsp>(); }
 #endif
 
 }  // namespace

@@ -5,7 +5,7 @@
 //   __AVX2__               -> BEELINE_TARGET_AVX2
 //   __SSE2__ (any x86-64)  -> BEELINE_TARGET_SSE2
 //   __ARM_NEON             -> BEELINE_TARGET_NEON  (AArch64, ARMv7-A with -mfpu=neon)
-//   __ARM_FEATURE_DSP      -> BEELINE_TARGET_DSP   (Cortex-M4/M7: the SAD matcher's column and box sums)
+//   __ARM_FEATURE_DSP      -> BEELINE_TARGET_DSP   (Cortex-M4/M7: the SAD matcher, the plane fit, the remap)
 //   otherwise              -> BEELINE_TARGET_SCALAR
 //
 // Exactly one of those five macros is 1, the others 0. To override, define
@@ -42,7 +42,8 @@
 #endif
 
 // The Cortex-M DSP extension's SIMD32 instructions (__uqsub8, __uxtb16,
-// __uadd16, ...; stereo/sad_dsp.hpp): compiled whenever the compiler targets them.
+// __uadd16, __smlad, ...; stereo/sad_dsp.hpp, geometry/plane_fit_dsp.hpp,
+// remap/remap_dsp.hpp): compiled whenever the compiler targets them.
 #if defined(__ARM_FEATURE_DSP) && (defined(__GNUC__) || defined(__clang__))
 #define BEELINE_HAVE_DSP_BACKEND 1
 #else

@@ -19,8 +19,8 @@
 // (tests/remap_simd_test.cpp). The backend is a template parameter,
 // defaulting to the build's target (core/target.hpp): SSE2
 // (remap/remap_sse2.hpp), AVX2 (remap/remap_avx2.hpp), NEON
-// (remap/remap_neon.hpp), or Scalar; remap<remap_backend::Scalar>(...) runs
-// the specification alone.
+// (remap/remap_neon.hpp), the Cortex-M DSP extension (remap/remap_dsp.hpp),
+// or Scalar; remap<remap_backend::Scalar>(...) runs the specification alone.
 #pragma once
 
 #include <cstddef>
@@ -31,6 +31,7 @@
 #include "beeline/core/status.hpp"
 #include "beeline/core/target.hpp"
 #include "beeline/remap/remap_avx2.hpp"
+#include "beeline/remap/remap_dsp.hpp"
 #include "beeline/remap/remap_neon.hpp"
 #include "beeline/remap/remap_sse2.hpp"
 #include "beeline/remap/table.hpp"
@@ -53,13 +54,15 @@ struct Scalar {
   }
 };
 
-// The build's backend. DSP has none yet: scalar there.
+// The build's backend.
 #if BEELINE_TARGET_AVX2
 using Default = Avx2;
 #elif BEELINE_TARGET_SSE2
 using Default = Sse2;
 #elif BEELINE_TARGET_NEON
 using Default = Neon;
+#elif BEELINE_TARGET_DSP && BEELINE_HAVE_DSP_BACKEND
+using Default = Dsp;
 #else
 using Default = Scalar;
 #endif
