@@ -1,7 +1,7 @@
-// The row walk shared by the remap kernel's vector backends (remap_sse2.hpp,
-// remap_avx2.hpp, remap_neon.hpp): one output row taken in runs of pixels
-// with the same code. A run of unmapped pixels is zeroed; a run of at least
-// Kernel::lanes mapped pixels goes to the backend's vector kernel,
+// The row walk shared by the remap kernel's backends (remap_sse2.hpp,
+// remap_avx2.hpp, remap_neon.hpp, remap_dsp.hpp): one output row taken in
+// runs of pixels with the same code. A run of unmapped pixels is zeroed; a
+// run of at least Kernel::lanes mapped pixels goes to the backend's kernel,
 // Kernel::run<L>(taps, pixels, dst, frame) for pixels of 2^L taps each; a
 // shorter one is done here pixel by pixel. Not a backend itself: a backend's
 // row() is remap_row_runs<Kernel>.
@@ -28,6 +28,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "beeline/core/fixed_point.hpp"
 #include "beeline/core/image.hpp"
@@ -68,6 +69,19 @@ inline bool pixels(const RemapTap* tap, int log2n, int npx, std::uint8_t* dst, c
   return true;
 }
 
+// The end of the run of code cd from c1 (code[c1 - 1] == cd): four codes a
+// compare while they last, since a row is mostly a few long runs.
+inline int run_end(const std::uint8_t* code, int c1, int w, std::uint8_t cd) noexcept {
+  const std::uint32_t four = cd * 0x01010101u;
+  for (; c1 + 4 <= w; c1 += 4) {
+    std::uint32_t v;
+    std::memcpy(&v, code + c1, sizeof v);
+    if (v != four) break;
+  }
+  while (c1 < w && code[c1] == cd) ++c1;
+  return c1;
+}
+
 template <typename Kernel>
 inline bool run(int log2n, const RemapTap* tap, int npx, std::uint8_t* dst, const RemapFrame& f) noexcept {
   switch (log2n) {
@@ -99,8 +113,7 @@ inline bool remap_row_runs(const RemapTableView& t, const ImageView<const std::u
   const int w = t.width;
   for (int c = 0; c < w;) {
     const std::uint8_t cd = code[c];
-    int c1 = c + 1;
-    while (c1 < w && code[c1] == cd) ++c1;
+    const int c1 = runs::run_end(code, c + 1, w, cd);
     const int npx = c1 - c;
     if (cd == remap_unmapped) {
       for (int i = c; i < c1; ++i) dst[i] = 0;
