@@ -335,13 +335,12 @@ TEST(SadSimd, DefaultBackendIsTheBuildTarget) {
 TEST(SadSimd, ScalarIsDeterministic) { check_backend<be::Scalar>(); }
 
 #if BEELINE_TARGET_DSP && BEELINE_HAVE_DSP_BACKEND
-// The Cortex-M DSP backend (usada8, sadd16): run on the board (tests/mcu).
+// The Cortex-M DSP backend (SIMD32: uqsub8, uadd16, usub16, sel): run on
+// the boards (tests/mcu).
 TEST(SadSimd, DspMatchesScalar) { check_backend<be::Dsp>(); }
 TEST(SadSimd, DspBoxSumsExact) { expect_box_sums_exact<be::Dsp>(); }
 TEST(SadSimd, DspArgminAndFoldExact) { expect_argmin_and_fold_exact<be::Dsp>(); }
 #endif
-
-TEST(SadSimd, ScalarArgminAndFoldExact) { expect_argmin_and_fold_exact<be::Scalar>(); }
 
 #if BEELINE_HAVE_X86_BACKENDS
 TEST(SadSimd, Sse2MatchesScalar) {

@@ -20,8 +20,8 @@
 #pragma once
 
 #include <cstdint>
-#include <cstring>
 
+#include "beeline/core/dsp.hpp"
 #include "beeline/core/target.hpp"
 #include "beeline/geometry/plane_fit_row.hpp"
 
@@ -32,12 +32,8 @@ namespace beeline {
 namespace plane_fit_backend {
 namespace dsp_ops {
 
-// Two int16 columns as one word (an LDR: unaligned word loads are allowed on ARMv7-M).
-inline std::int32_t load2(const std::int16_t* p) noexcept {
-  std::int32_t v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
+// Two int16 columns as one word.
+inline std::int32_t load2(const std::int16_t* p) noexcept { return static_cast<std::int32_t>(dsp::load32(p)); }
 
 template <bool Predicted>
 inline int row(const std::int16_t* d, const std::int16_t* sn, const std::int16_t* cs, const std::int32_t* col_q4,

@@ -29,8 +29,8 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 
+#include "beeline/core/dsp.hpp"
 #include "beeline/core/fixed_point.hpp"
 #include "beeline/core/image.hpp"
 #include "beeline/core/target.hpp"
@@ -42,30 +42,6 @@
 
 namespace beeline {
 namespace remap_backend {
-namespace dsp_ops {
-
-// An LDR / LDRH: unaligned loads are allowed on ARMv7-M (taps are 2-aligned).
-inline std::uint32_t load32(const void* p) noexcept {
-  std::uint32_t v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline std::uint32_t load16(const std::uint8_t* p) noexcept {
-  std::uint16_t v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-
-// Bytes 1 and 3 of x as two 16-bit lanes: __uxtb16 of x rotated by 8, in one
-// instruction (GCC does not fold the rotation into __uxtb16).
-inline std::uint32_t uxtb16_ror8(std::uint32_t x) noexcept {
-  std::uint32_t r;
-  __asm__("uxtb16 %0, %1, ror #8" : "=r"(r) : "r"(x));
-  return r;
-}
-
-}  // namespace dsp_ops
-
 struct DspKernel {
   static constexpr int lanes = 1;
 
@@ -84,15 +60,15 @@ struct DspKernel {
   // sum += the value of tap q; false, before reading the raw image, if the
   // tap is outside it or has a weight above 128.
   static bool add_tap(const RemapTap* q, const Frame& f, std::int32_t& sum) noexcept {
-    using dsp_ops::load16;
-    using dsp_ops::load32;
+    using dsp::load16;
+    using dsp::load32;
     const std::uint32_t xy = load32(q);
     const std::uint32_t yw = load32(reinterpret_cast<const std::uint8_t*>(q) + 2);
     if ((__uqsub16(xy, f.lim) | __uqsub8(yw, 0x8080FFFFu)) != 0) return false;
     const std::int32_t off = __smuad(static_cast<std::int32_t>(xy), f.sc);
     const std::uint32_t px = load16(f.r0 + off) | (load16(f.r1 + off) << 16);  // p00 p01 p10 p11
     const std::uint32_t e = __uxtb16(px);
-    const std::uint32_t o = dsp_ops::uxtb16_ror8(px);
+    const std::uint32_t o = dsp::uxtb16_ror8(px);
     const std::uint32_t fx = (yw >> 16) & 0xFFu;
     const std::uint32_t wy = (yw >> 24) * 0xFFFFu + static_cast<std::uint32_t>(remap_one);
     const std::uint32_t wo = fx * wy;

@@ -8,8 +8,9 @@
 //  - column sums (accumulate_absdiff, slide_absdiff): 4 columns per step.
 //    |a - b| per byte is __uqsub8(a, b) | __uqsub8(b, a) (one of the two is
 //    zero; no GE flags involved); the bytes are widened to two 16-bit lanes
-//    (__uxtb16 and the halfword packs PKHBT / PKHTB) and added or subtracted with __uadd16 / __usub16, which wrap
-//    as the scalar uint16 arithmetic does.
+//    (__uxtb16 and the halfword packs PKHBT / PKHTB, core/dsp.hpp) and
+//    added or subtracted with __uadd16 / __usub16, which wrap as the scalar
+//    uint16 arithmetic does.
 //  - box sums: a running sum along the row, two columns a step in the two
 //    16-bit lanes of a word, instead of the 2r + 1 additions of the direct
 //    sum (which sad.hpp keeps so that wide SIMD vectorises). Equal modulo
@@ -31,6 +32,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "beeline/core/dsp.hpp"
 #include "beeline/core/fixed_point.hpp"
 #include "beeline/core/target.hpp"
 #include "beeline/stereo/sad_scalar.hpp"
@@ -42,39 +44,18 @@ namespace beeline {
 namespace sad_backend {
 namespace dsp_ops {
 
-inline std::uint32_t load32(const void* p) noexcept {
-  std::uint32_t v;
-  std::memcpy(&v, p, sizeof v);  // an LDR: unaligned word loads are allowed on ARMv7-M
-  return v;
-}
-inline void store32(void* p, std::uint32_t v) noexcept { std::memcpy(p, &v, sizeof v); }
+using dsp::load32;
+using dsp::pkhbt;
+using dsp::pkhtb;
+using dsp::store32;
 
 // |a - b| of each of the four bytes.
 inline std::uint32_t absdiff8(std::uint32_t a, std::uint32_t b) noexcept { return __uqsub8(a, b) | __uqsub8(b, a); }
 
-// Halfword packing, PKHBT and PKHTB: g++ does not make them from the C
-// expressions (it emits two instructions each), and the widening below is
-// most of the column-sum loop. No flags are touched.
-inline std::uint32_t pkhbt(std::uint32_t a, std::uint32_t b) noexcept {  // a[15:0] | b[15:0] << 16
-  std::uint32_t r;
-  __asm__("pkhbt %0, %1, %2, lsl #16" : "=r"(r) : "r"(a), "r"(b));
-  return r;
-}
-inline std::uint32_t pkhtb(std::uint32_t a, std::uint32_t b) noexcept {  // a[31:16] << 16 | b[31:16]
-  std::uint32_t r;
-  __asm__("pkhtb %0, %1, %2, asr #16" : "=r"(r) : "r"(a), "r"(b));
-  return r;
-}
-inline std::uint32_t uxtb16_ror8(std::uint32_t x) noexcept {  // bytes 1 and 3 as 16-bit lanes
-  std::uint32_t r;
-  __asm__("uxtb16 %0, %1, ror #8" : "=r"(r) : "r"(x));
-  return r;
-}
-
 // Bytes [b0 b1 b2 b3] as the 16-bit lanes of two words, (b0, b1) and (b2, b3), and back.
 inline void widen(std::uint32_t x, std::uint32_t& lo, std::uint32_t& hi) noexcept {
   const std::uint32_t even = __uxtb16(x);   // b0 | b2 << 16
-  const std::uint32_t odd = uxtb16_ror8(x);  // b1 | b3 << 16
+  const std::uint32_t odd = dsp::uxtb16_ror8(x);  // b1 | b3 << 16
   lo = pkhbt(even, odd);
   hi = pkhtb(odd, even);
 }
