@@ -127,6 +127,53 @@ BENCHMARK(BM_ours_remap_x2_multitap_avx2)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ours_remap_x2_singletap_avx2)->Unit(benchmark::kMicrosecond);
 #endif
 
+// The packed tables (remap/packed_table.hpp): the same images, offsets and
+// weights loaded instead of computed.
+template <typename Backend>
+void remap_pair_packed(const beeline::PackedRemapTableView& t, std::vector<std::uint8_t>& f,
+                       std::vector<std::uint8_t>& r) {
+  beeline::Status s1 = beeline::remap_packed<Backend>(t, view_of(ref->raw_front, raw_w, raw_h), view_of(f, out_w, out_h));
+  beeline::Status s2 = beeline::remap_packed<Backend>(t, view_of(ref->raw_rear, raw_w, raw_h), view_of(r, out_w, out_h));
+  benchmark::DoNotOptimize(s1);
+  benchmark::DoNotOptimize(s2);
+  benchmark::DoNotOptimize(f.data());
+  benchmark::DoNotOptimize(r.data());
+  benchmark::ClobberMemory();
+}
+
+template <typename Backend>
+void BM_ours_remap_x2_packed_backend(benchmark::State& state, bool multi, bool needs_avx2) {
+#if BEELINE_HAVE_X86_BACKENDS
+  if (needs_avx2 && !__builtin_cpu_supports("avx2")) {
+    state.SkipWithError("no AVX2 on this CPU");
+    return;
+  }
+#else
+  (void)needs_avx2;
+#endif
+  const beeline::PackedRemapTableView& t = multi ? ref->packed_multi.view : ref->packed_single.view;
+  std::vector<std::uint8_t> f(static_cast<std::size_t>(out_w) * out_h), r(f.size()), wf(f.size()), wr(f.size());
+  remap_pair_with<beeline::remap_backend::Scalar>(multi ? ref->table_multi.view : ref->table_single.view, wf, wr);
+  remap_pair_packed<Backend>(t, f, r);
+  if (f != wf || r != wr) {
+    state.SkipWithError("packed remap differs from the table's");
+    return;
+  }
+  for (auto _ : state) remap_pair_packed<Backend>(t, f, r);
+  state.counters["tap_lanes"] = static_cast<double>(t.vectors()) * beeline::remap_packed_lanes;
+  set_bytes_counter(state, "table_bytes", static_cast<double>(t.bytes()));
+}
+void BM_ours_remap_x2_packed_multitap(benchmark::State& s) { BM_ours_remap_x2_packed_backend<beeline::remap_backend::Default>(s, true, false); }
+void BM_ours_remap_x2_packed_singletap(benchmark::State& s) { BM_ours_remap_x2_packed_backend<beeline::remap_backend::Default>(s, false, false); }
+void BM_ours_remap_x2_packed_multitap_scalar(benchmark::State& s) { BM_ours_remap_x2_packed_backend<beeline::remap_backend::Scalar>(s, true, false); }
+BENCHMARK(BM_ours_remap_x2_packed_multitap)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ours_remap_x2_packed_singletap)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ours_remap_x2_packed_multitap_scalar)->Unit(benchmark::kMicrosecond);
+#if BEELINE_HAVE_X86_BACKENDS
+void BM_ours_remap_x2_packed_multitap_avx2(benchmark::State& s) { BM_ours_remap_x2_packed_backend<beeline::remap_backend::Avx2>(s, true, true); }
+BENCHMARK(BM_ours_remap_x2_packed_multitap_avx2)->Unit(benchmark::kMicrosecond);
+#endif
+
 template <typename Backend = beeline::scharr_backend::Default>
 void scharr_pair(const std::vector<std::uint8_t>& f, const std::vector<std::uint8_t>& r, std::vector<std::uint8_t>& gf,
                  std::vector<std::uint8_t>& gr) {
@@ -232,9 +279,12 @@ struct FrameImages {
   std::vector<std::uint8_t> f, r, gf, gr;
   std::vector<beeline::disparity_q4> disp;
   FrameImages() : f(static_cast<std::size_t>(out_w) * out_h), r(f.size()), gf(f.size()), gr(f.size()), disp(f.size()) {}
-  // remap x2 (multi-tap default) + scharr_u8 x2 + bidirectional match.
-  void run() {
-    remap_pair(ref->table_multi.view, f, r);
+  // remap x2 (multi-tap default, or its packed table) + scharr_u8 x2 + bidirectional match.
+  void run(bool packed = false) {
+    if (packed)
+      remap_pair_packed<beeline::remap_backend::Default>(ref->packed_multi.view, f, r);
+    else
+      remap_pair(ref->table_multi.view, f, r);
     scharr_pair(f, r, gf, gr);
     match_once(matcher_lr, gf, gr, disp);
   }
@@ -252,16 +302,26 @@ void BM_ours_frame(benchmark::State& state) {
 }
 BENCHMARK(BM_ours_frame)->Unit(benchmark::kMicrosecond);
 
+// The same with the packed remap tables (the same images).
+void BM_ours_frame_packed(benchmark::State& state) {
+  FrameImages im;
+  for (auto _ : state) im.run(true);
+  const std::size_t px = static_cast<std::size_t>(out_w) * out_h;
+  set_bytes_counter(state, "working_bytes",
+                    static_cast<double>(2 * ref->packed_multi.view.bytes() + bench::Matcher::working_bytes + 6 * px));
+}
+BENCHMARK(BM_ours_frame_packed)->Unit(benchmark::kMicrosecond);
+
 // The whole frame, to attitude: BM_ours_frame, then the guarded
 // closed-form plane fit of the map (geometry/plane_fit.hpp: two passes,
 // the second on the pixels whose predicted disparity is at least 0.375 px).
 beeline::RayTable<out_w, out_h> rays;  // static storage, as on the target
 float k_m_px = 0.0f;
 
-void BM_ours_frame_to_attitude(benchmark::State& state) {
+void frame_to_attitude(benchmark::State& state, bool packed) {
   FrameImages im;
   for (auto _ : state) {
-    im.run();
+    im.run(packed);
     beeline::PlaneEstimate<float> e;
     beeline::Status st = beeline::fit_plane_guarded(
         beeline::ImageView<const beeline::disparity_q4>{im.disp.data(), out_w, out_h}, rays, k_m_px,
@@ -270,7 +330,11 @@ void BM_ours_frame_to_attitude(benchmark::State& state) {
     benchmark::DoNotOptimize(e);
   }
 }
+void BM_ours_frame_to_attitude(benchmark::State& state) { frame_to_attitude(state, false); }
 BENCHMARK(BM_ours_frame_to_attitude)->Unit(benchmark::kMicrosecond);
+// The same with the packed remap tables.
+void BM_ours_frame_to_attitude_packed(benchmark::State& state) { frame_to_attitude(state, true); }
+BENCHMARK(BM_ours_frame_to_attitude_packed)->Unit(benchmark::kMicrosecond);
 
 #if BEELINE_BENCH_HAVE_OPENCV
 // ---------------------------------------------------------------- OpenCV

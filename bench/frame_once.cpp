@@ -10,7 +10,8 @@
 //
 // (inclusive Ir of each stage / N = instructions per frame), or total Ir of
 // N = 11 minus N = 1, divided by 10. Stages: remap x2 (multi-tap default, or
-// single-tap with the argument "single"), scharr_u8 x2, match (bidirectional,
+// single-tap with the argument "single"; its packed table, remap/packed_table.hpp,
+// with "packed"), scharr_u8 x2, match (bidirectional,
 // or one-way with "oneway"). Remap, Scharr and match run the build's default
 // backends, or the one named by the argument "scalar", "sse2", "avx2" or
 // "neon" (remap/remap.hpp, filter/scharr.hpp, stereo/sad.hpp; Scharr has no
@@ -65,15 +66,30 @@ int remap_with(const beeline::RemapTableView& t, const bench::Reference& ref) {
 
 int (*remap_chosen)(const beeline::RemapTableView&, const bench::Reference&) = remap_with<beeline::remap_backend::Default>;
 
+// The same with the packed table ("packed": remap/packed_table.hpp); t is
+// only the table it was packed from.
+const beeline::PackedRemapTableView* packed_chosen = nullptr;
+template <typename Backend>
+int remap_packed_with(const beeline::RemapTableView&, const bench::Reference& ref) {
+  using bench::view_of;
+  const beeline::Status s1 = beeline::remap_packed<Backend>(
+      *packed_chosen, view_of(ref.raw_front, bench::raw_w, bench::raw_h), view_of(f, bench::out_w, bench::out_h));
+  const beeline::Status s2 = beeline::remap_packed<Backend>(
+      *packed_chosen, view_of(ref.raw_rear, bench::raw_w, bench::raw_h), view_of(r, bench::out_w, bench::out_h));
+  return static_cast<int>(s1) | static_cast<int>(s2);
+}
+
 // The remap backend named `name`, or null if this build or CPU has none of that name.
-int (*remap_named(const char* name))(const beeline::RemapTableView&, const bench::Reference&) {
-  if (std::strcmp(name, "scalar") == 0) return remap_with<beeline::remap_backend::Scalar>;
+int (*remap_named(const char* name, bool packed))(const beeline::RemapTableView&, const bench::Reference&) {
+  namespace rb = beeline::remap_backend;
+  if (std::strcmp(name, "scalar") == 0) return packed ? remap_packed_with<rb::Scalar> : remap_with<rb::Scalar>;
 #if BEELINE_HAVE_X86_BACKENDS
-  if (std::strcmp(name, "sse2") == 0) return remap_with<beeline::remap_backend::Sse2>;
-  if (std::strcmp(name, "avx2") == 0 && __builtin_cpu_supports("avx2")) return remap_with<beeline::remap_backend::Avx2>;
+  if (std::strcmp(name, "sse2") == 0) return packed ? remap_packed_with<rb::Sse2> : remap_with<rb::Sse2>;
+  if (std::strcmp(name, "avx2") == 0 && __builtin_cpu_supports("avx2"))
+    return packed ? remap_packed_with<rb::Avx2> : remap_with<rb::Avx2>;
 #endif
 #if BEELINE_HAVE_NEON_BACKEND
-  if (std::strcmp(name, "neon") == 0) return remap_with<beeline::remap_backend::Neon>;
+  if (std::strcmp(name, "neon") == 0) return packed ? remap_packed_with<rb::Neon> : remap_with<rb::Neon>;
 #endif
   return nullptr;
 }
@@ -119,13 +135,14 @@ __attribute__((noinline)) int beeline_stage_match() { return match_chosen(); }
 
 int main(int argc, char** argv) {
   const int n = argc > 1 ? std::atoi(argv[1]) : 1;
-  bool single = false, oneway = false;
+  bool single = false, oneway = false, packed = false;
   const char* only = nullptr;  // one stage alone (the ARM instruction counts)
   const char* backend = beeline::to_string(bench::Matcher::backend::target);
   const char* remap_name = nullptr;  // the same as the matcher's when named
   for (int i = 2; i < argc; ++i) {
     if (std::strcmp(argv[i], "single") == 0) single = true;
     if (std::strcmp(argv[i], "oneway") == 0) oneway = true;
+    if (std::strcmp(argv[i], "packed") == 0) packed = true;
     if (std::strcmp(argv[i], "scalar") == 0 || std::strcmp(argv[i], "sse2") == 0 || std::strcmp(argv[i], "avx2") == 0 ||
         std::strcmp(argv[i], "neon") == 0)
       backend = argv[i];
@@ -133,7 +150,7 @@ int main(int argc, char** argv) {
     if (std::strncmp(argv[i], "remap=", 6) == 0) remap_name = argv[i] + 6;
   }
   if (remap_name == nullptr) remap_name = backend;
-  remap_chosen = remap_named(remap_name);
+  remap_chosen = remap_named(remap_name, packed);
   if (remap_chosen == nullptr) {
     std::fprintf(stderr, "remap backend %s not available here\n", remap_name);
     return 1;
@@ -146,7 +163,7 @@ int main(int argc, char** argv) {
   const bool only_ok = only == nullptr || std::strcmp(only, "remap") == 0 || std::strcmp(only, "scharr") == 0 ||
                        std::strcmp(only, "match") == 0;
   if (n < 0 || !only_ok) {
-    std::fprintf(stderr, "usage: %s N [single] [oneway] [scalar|sse2|avx2|neon] [remap=scalar|sse2|avx2|neon] [only=remap|scharr|match]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s N [single] [oneway] [packed] [scalar|sse2|avx2|neon] [remap=scalar|sse2|avx2|neon] [only=remap|scharr|match]\n", argv[0]);
     return 1;
   }
   static bench::Reference ref;
@@ -177,6 +194,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const beeline::RemapTableView& t = single ? ref.table_single.view : ref.table_multi.view;
+  packed_chosen = single ? &ref.packed_single.view : &ref.packed_multi.view;
   int status = 0;
   if (only == nullptr) {
     for (int i = 0; i < n; ++i) {
@@ -193,8 +211,8 @@ int main(int argc, char** argv) {
   }
   long valid = 0;
   for (beeline::disparity_q4 d : disp) valid += d >= 0;
-  std::printf("frames %d, table %s (%u taps, %s remap), match %s (%s backend): %ld valid disparities, status %d\n", n,
-              single ? "single-tap" : "multi-tap", t.num_taps(), remap_name, oneway ? "one-way" : "bidirectional",
+  std::printf("frames %d, table %s%s (%u taps, %s remap), match %s (%s backend): %ld valid disparities, status %d\n", n,
+              single ? "single-tap" : "multi-tap", packed ? ", packed" : "", t.num_taps(), remap_name, oneway ? "one-way" : "bidirectional",
               backend, valid, status);
   return status == 0 ? 0 : 1;
 }

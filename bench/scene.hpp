@@ -157,6 +157,29 @@ struct Table {
   }
 };
 
+// The packed form of a table (remap/packed_table.hpp) for raw images of
+// `stride`, in heap buffers sized by remap_packed_vectors().
+struct PackedTable {
+  std::vector<std::uint8_t> log2, mask;
+  std::vector<std::uint32_t> rows, offset;
+  std::vector<std::uint16_t> weight;
+  beeline::PackedRemapTableView view;
+
+  PackedTable(const beeline::RemapTableView& t, std::ptrdiff_t stride) {
+    const std::size_t nv = beeline::remap_packed_vectors(t);
+    const std::size_t groups =
+        static_cast<std::size_t>(beeline::remap_packed_groups_per_row(t.width)) * static_cast<std::size_t>(t.height);
+    log2.resize(groups);
+    mask.resize(groups);
+    rows.resize(static_cast<std::size_t>(t.height) + 1);
+    offset.resize(nv * beeline::remap_packed_lanes);
+    weight.resize(nv * beeline::remap_packed_lanes);
+    const beeline::PackedRemapMemory m{log2.data(), mask.data(),   groups, rows.data(), rows.size(),
+                                       offset.data(), weight.data(), nv};
+    require(beeline::pack_remap_table(t, stride, m, &view), "pack_remap_table");
+  }
+};
+
 inline beeline::ImageView<const std::uint8_t> view_of(const std::vector<std::uint8_t>& v, int w, int h) {
   return {v.data(), w, h};
 }
@@ -172,6 +195,8 @@ struct Reference {
   std::vector<std::uint8_t> raw_front, raw_rear;
   Table table_multi{cam, reference_params(4)};   // the anti-aliasing default
   Table table_single{cam, reference_params(1)};  // one tap per pixel
+  PackedTable packed_multi{table_multi.view, raw_w};  // the same, packed for raw rows of raw_w bytes
+  PackedTable packed_single{table_single.view, raw_w};
   // Stage outputs (also inputs of the next stage's standalone benchmark).
   std::vector<std::uint8_t> rem_front, rem_rear, grad_front, grad_rear;
   std::vector<beeline::disparity_q4> disparity;

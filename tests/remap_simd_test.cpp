@@ -31,6 +31,7 @@
 
 #include "beeline/core/target.hpp"
 #include "beeline/remap/generate.hpp"
+#include "beeline/remap/packed_table.hpp"
 #include "beeline/remap/remap.hpp"
 #include "beeline/remap/table.hpp"
 
@@ -534,5 +535,325 @@ TEST(RemapSimd, NeonMatchesScalar) { check_backend<rb::Neon>(); }
 // ARMv7-A, which has the same SIMD32 instructions.
 TEST(RemapSimd, DspMatchesScalar) { check_backend<rb::Dsp>(); }
 #endif
+
+// ---- Packed tables (remap/packed_table.hpp, remap_packed in remap.hpp) ----
+// Every backend's remap_packed against the table's specification, remap<Scalar>
+// on the table the packed one was made from: the same bytes, padding
+// included. Corrupt packed tables: each backend against the scalar packed
+// kernel, the same Status and bytes. The arrays are sized exactly, so a read
+// past them shows under AddressSanitizer.
+
+struct Packed {
+  std::vector<std::uint8_t> log2, mask;
+  std::vector<std::uint32_t> rows, offset;
+  std::vector<std::uint16_t> weight;
+  beeline::PackedRemapTableView view;
+};
+
+Status pack(const Case& c, Packed& p, std::ptrdiff_t stride = -1, std::size_t vectors_short = 0) {
+  const std::size_t nv = beeline::remap_packed_vectors(c.view());
+  const std::size_t groups =
+      static_cast<std::size_t>(beeline::remap_packed_groups_per_row(c.w)) * static_cast<std::size_t>(c.h);
+  const std::size_t cap = nv - std::min(nv, vectors_short);
+  p.log2.assign(groups, 0xEE);
+  p.mask.assign(groups, 0xEE);
+  p.rows.assign(static_cast<std::size_t>(c.h) + 1, 0xEEEEEEEEu);
+  p.offset.assign(std::max<std::size_t>(cap * beeline::remap_packed_lanes, 1), 0xEEEEEEEEu);
+  p.weight.assign(std::max<std::size_t>(cap * beeline::remap_packed_lanes, 1), 0xEEEE);
+  const beeline::PackedRemapMemory m{p.log2.data(), p.mask.data(),   groups, p.rows.data(), p.rows.size(),
+                                     p.offset.data(), p.weight.data(), cap};
+  return beeline::pack_remap_table(c.view(), stride >= 0 ? stride : c.raw_stride, m, &p.view);
+}
+
+template <typename Backend>
+Status run_packed(const Case& c, const beeline::PackedRemapTableView& t, std::vector<std::uint8_t>& out,
+                  int b0 = -2, int b1 = -2, std::ptrdiff_t raw_stride = -1) {
+  out.assign(c.out_size(), 0xA5);
+  const ImageView<std::uint8_t> ov(out.data(), c.w, c.h, c.out_stride);
+  ImageView<const std::uint8_t> rv = c.raw_view();
+  if (raw_stride >= 0) rv.stride = raw_stride;
+  if (b0 == -2) return beeline::remap_packed<Backend>(t, rv, ov);
+  return beeline::remap_packed_rows<Backend>(t, rv, ov, b0, b1);
+}
+
+// Packed with Backend against the table with the specification.
+template <typename Backend>
+void expect_packed_same(const Case& c, const std::string& what, Tally& tally, int b0 = -2, int b1 = -2) {
+  Packed p;
+  ASSERT_EQ(pack(c, p), Status::ok) << what << ": " << c.describe();
+  ASSERT_EQ(beeline::validate_packed_remap_table(p.view), Status::ok) << what << ": " << c.describe();
+  std::vector<std::uint8_t> want, got;
+  const Status sw = run<rb::Scalar>(c, want, b0, b1);
+  const Status sg = run_packed<Backend>(c, p.view, got, b0, b1);
+  ASSERT_EQ(sg, sw) << beeline::to_string(Backend::target) << " packed " << what << ": " << c.describe();
+  for (std::size_t i = 0; i < want.size(); ++i)
+    ASSERT_EQ(got[i], want[i]) << beeline::to_string(Backend::target) << " packed " << what << ": " << c.describe()
+                               << ", rows " << b0 << ".." << b1 << ", pixel ("
+                               << i % static_cast<std::size_t>(c.out_stride) << ", "
+                               << i / static_cast<std::size_t>(c.out_stride) << ")";
+  ++tally.cases;
+  tally.pixels += static_cast<long>(want.size());
+}
+
+template <typename Backend>
+void packed_valid(std::mt19937& rng) {
+  Tally tally;
+  for (int w : widths())
+    for (int cd = 0; cd <= 15; ++cd) {
+      const Case c = make_case(rng, w, pick(rng, 1, 4), pick(rng, 2, 48), pick(rng, 2, 40), Codes::constant_rows, cd,
+                               cd % 4 == 1 ? 5 : 0);
+      expect_packed_same<Backend>(c, "width " + std::to_string(w) + " code " + std::to_string(cd), tally);
+      if (::testing::Test::HasFatalFailure()) return;
+    }
+  for (int cd = 0; cd <= 16; ++cd) {
+    const Case c = make_case(rng, 1, 1, 2, 2, Codes::constant_rows, cd == 16 ? beeline::remap_unmapped : cd, 0,
+                             Pixels::noise, 0, 0);
+    expect_packed_same<Backend>(c, "1x1 code " + std::to_string(cd), tally);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+  // Codes changing in runs and at every pixel: groups whose lanes take
+  // different tap counts, and unmapped lanes in mapped groups.
+  for (int i = 0; i < 240; ++i) {
+    const Codes mode = i % 3 == 0 ? Codes::per_pixel : i % 3 == 1 ? Codes::runs : Codes::constant_rows;
+    const int w = pick(rng, 0, 3) == 0 ? pick(rng, 100, 300) : pick(rng, 1, 60);
+    const Case c = make_case(rng, w, pick(rng, 1, 6), pick(rng, 2, 90), pick(rng, 2, 70), mode, -1,
+                             pick(rng, 0, 2) == 0 ? 0 : pick(rng, 1, 60),
+                             i % 10 == 7 ? Pixels::white : i % 10 == 8 ? Pixels::black : Pixels::noise);
+    expect_packed_same<Backend>(c, "mixed " + std::to_string(i), tally);
+    if (::testing::Test::HasFatalFailure()) return;
+    const int b0 = pick(rng, 0, c.h), b1 = pick(rng, b0, c.h);
+    expect_packed_same<Backend>(c, "mixed strip " + std::to_string(i), tally, b0, b1);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+  for (int w : {8, 9, 31, 200}) {
+    expect_packed_same<Backend>(make_case(rng, w, 3, 5, 5, Codes::constant_rows, 15, 0, Pixels::white),
+                                "white 64 taps", tally);
+    expect_packed_same<Backend>(make_case(rng, w, 3, 5, 5, Codes::per_pixel, -1, 0, Pixels::white),
+                                "white, every code", tally);
+    expect_packed_same<Backend>(make_case(rng, w, 3, 1280, 960, Codes::runs, -1, 10), "1280x960", tally);
+    expect_packed_same<Backend>(make_case(rng, w, 2, 70000, 3, Codes::constant_rows, -1, 0, Pixels::noise, 5),
+                                "70000 wide", tally);
+    expect_packed_same<Backend>(make_case(rng, w, 2, 9, 4, Codes::constant_rows, -1, 0, Pixels::noise, 70000),
+                                "stride 70009", tally);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+  EXPECT_GT(tally.pixels, 200000);
+}
+
+// A camera table as a user makes it, up to 4 taps per axis, packed.
+template <typename Backend>
+void packed_camera(std::mt19937& rng) {
+  beeline::RemapCamera cam;
+  cam.model = beeline::KannalaBrandt<double>::from_opencv_fisheye(300, 300, 639.5, 479.5, 0.02, -0.004, 0.0005, 0.0);
+  cam.raw_width = 1280;
+  cam.raw_height = 960;
+  beeline::RemapParams prm;
+  prm.max_taps_per_axis = 4;
+  prm.width = 200;
+  prm.height = 288;
+  std::size_t n = 0;
+  ASSERT_EQ(beeline::remap_table_tap_count(cam, prm, n), Status::ok);
+  Case c;
+  c.raw_w = cam.raw_width;
+  c.raw_h = cam.raw_height;
+  c.raw_stride = c.raw_w + 24;
+  c.w = prm.width;
+  c.h = prm.height;
+  c.out_stride = c.w + 3;
+  c.code.resize(static_cast<std::size_t>(c.w) * static_cast<std::size_t>(c.h));
+  c.rows.resize(static_cast<std::size_t>(c.h) + 1);
+  c.taps.resize(n);
+  const beeline::RemapTableBuffer buf{c.code.data(), c.code.size(), c.rows.data(), c.rows.size(), c.taps.data(),
+                                      c.taps.size()};
+  RemapTableView v;
+  ASSERT_EQ(beeline::generate_remap_table(cam, prm, buf, v), Status::ok);
+  c.raw.resize(static_cast<std::size_t>(c.raw_stride) * static_cast<std::size_t>(c.raw_h - 1) + c.raw_w);
+  for (auto& px : c.raw) px = static_cast<std::uint8_t>(pick(rng, 0, 255));
+  Tally tally;
+  expect_packed_same<Backend>(c, "camera table", tally);
+  // The padding the lanes add on a generated table (one code per row but for
+  // the unmapped pixels) is small: say what it is.
+  const std::size_t lanes = beeline::remap_packed_vectors(c.view()) * beeline::remap_packed_lanes;
+  EXPECT_LT(static_cast<double>(lanes), 1.3 * static_cast<double>(n));
+  std::printf("camera table: %zu taps, %zu packed tap lanes (%.3f)\n", n, lanes,
+              static_cast<double>(lanes) / static_cast<double>(n));
+}
+
+// One corruption of a packed table: Backend against the scalar packed kernel.
+template <typename Backend>
+void packed_corrupt(std::mt19937& rng) {
+  long corrupt = 0, cases = 0;
+  for (int i = 0; i < 600; ++i) {
+    const int kind = i % 8;
+    const Case c = make_case(rng, pick(rng, 1, 3) == 1 ? pick(rng, 1, 30) : pick(rng, 30, 220), pick(rng, 1, 5),
+                             pick(rng, 2, 60), pick(rng, 2, 50), i % 2 ? Codes::runs : Codes::constant_rows, -1,
+                             pick(rng, 0, 1) ? 0 : 10);
+    Packed p;
+    ASSERT_EQ(pack(c, p), Status::ok);
+    const std::size_t lanes = p.view.vectors() * beeline::remap_packed_lanes;
+    const std::size_t groups = p.log2.size();
+    const auto omax = static_cast<std::uint32_t>(p.view.max_offset());
+    std::ptrdiff_t stride = -1;
+    Status expect = Status::table_corrupt;
+    switch (kind) {
+      case 0:  // an offset past the last legal one, by a little or a lot
+        if (lanes == 0) continue;
+        p.offset[static_cast<std::size_t>(pick(rng, 0, static_cast<int>(lanes) - 1))] =
+            pick(rng, 0, 2) == 0 ? omax + 1 : pick(rng, 0, 1) ? 0xFFFFFFFFu : 0x80000000u + omax;
+        break;
+      case 1:  // several
+        if (lanes == 0) continue;
+        for (int j = pick(rng, 2, 6); j > 0; --j)
+          p.offset[static_cast<std::size_t>(pick(rng, 0, static_cast<int>(lanes) - 1))] =
+              omax + static_cast<std::uint32_t>(pick(rng, 1, 1 << 20));
+        break;
+      case 2:  // weights above 128: computed modulo 2^32 as the specification does
+        if (lanes == 0) continue;
+        for (int j = pick(rng, 1, 4); j > 0; --j) {
+          std::uint16_t& w = p.weight[static_cast<std::size_t>(pick(rng, 0, static_cast<int>(lanes) - 1))];
+          w = static_cast<std::uint16_t>(pick(rng, 0, 1) ? (w & 0xFF00) | pick(rng, 129, 255)
+                                                         : (w & 0x00FF) | (pick(rng, 129, 255) << 8));
+        }
+        expect = Status::ok;
+        break;
+      case 3:  // not a group code
+        p.log2[static_cast<std::size_t>(pick(rng, 0, static_cast<int>(groups) - 1))] =
+            static_cast<std::uint8_t>(pick(rng, 7, 0xFE));
+        break;
+      case 4: {  // a group claiming other tap vectors than the row's span
+        std::uint8_t& l = p.log2[static_cast<std::size_t>(pick(rng, 0, static_cast<int>(groups) - 1))];
+        const std::uint8_t was = l;
+        do l = static_cast<std::uint8_t>(pick(rng, 0, 7) == 7 ? beeline::remap_packed_empty : pick(rng, 0, 6));
+        while (l == was);
+        expect = Status::ok;  // may cancel out across rows, or land on an empty group's zeros
+        break;
+      }
+      case 5: {  // a row start moved
+        const int k = pick(rng, 1, c.h);
+        const int delta = pick(rng, 0, 1) ? pick(rng, 1, 9) : -pick(rng, 1, 9);
+        const auto moved = static_cast<std::int64_t>(p.rows[static_cast<std::size_t>(k)]) + delta;
+        if (moved < 0 || moved > static_cast<std::int64_t>(p.view.vectors())) continue;
+        p.rows[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(moved);
+        expect = Status::ok;
+        break;
+      }
+      case 6:  // a raw view of another stride
+        stride = c.raw_stride + pick(rng, 1, 5);
+        expect = Status::table_mismatch;
+        break;
+      default:  // lane masks changed: other pixels written as zeros
+        for (int j = pick(rng, 1, 5); j > 0; --j)
+          p.mask[static_cast<std::size_t>(pick(rng, 0, static_cast<int>(groups) - 1))] =
+              static_cast<std::uint8_t>(pick(rng, 0, 255));
+        expect = Status::ok;
+        break;
+    }
+    if (stride >= 0) {  // the raw image must hold the longer rows
+      Case big = c;
+      big.raw_stride = static_cast<int>(stride);
+      big.raw.resize(static_cast<std::size_t>(stride) * static_cast<std::size_t>(c.raw_h - 1) + c.raw_w);
+      std::vector<std::uint8_t> got;
+      EXPECT_EQ(run_packed<Backend>(big, p.view, got), Status::table_mismatch);
+      EXPECT_TRUE(std::all_of(got.begin(), got.end(), [](std::uint8_t b) { return b == 0xA5; }));
+      ++cases;
+      continue;
+    }
+    std::vector<std::uint8_t> want, got;
+    const Status sw = run_packed<rb::Scalar>(c, p.view, want);
+    const Status sg = run_packed<Backend>(c, p.view, got);
+    ASSERT_EQ(sg, sw) << "packed corruption " << kind << " case " << i << ": " << c.describe();
+    if (expect == Status::table_corrupt) {
+      EXPECT_EQ(sw, Status::table_corrupt) << "kind " << kind << " case " << i;
+    }
+    ASSERT_EQ(got, want) << "packed corruption " << kind << " case " << i << ": " << c.describe();
+    if (kind != 7) {  // any mask makes a table
+      EXPECT_NE(beeline::validate_packed_remap_table(p.view), Status::ok) << "kind " << kind;
+    }
+    corrupt += sw == Status::table_corrupt;
+    ++cases;
+    const int b0 = pick(rng, 0, c.h), b1 = pick(rng, b0, c.h);
+    ASSERT_EQ(run_packed<Backend>(c, p.view, got, b0, b1), run_packed<rb::Scalar>(c, p.view, want, b0, b1));
+    ASSERT_EQ(got, want) << "packed corruption strip " << kind << " case " << i;
+  }
+  EXPECT_GT(corrupt, 250);
+  EXPECT_GT(cases, 500);
+}
+
+template <typename Backend>
+void check_packed() {
+  std::mt19937 rng(4242);
+  {
+    SCOPED_TRACE("packed, valid tables");
+    packed_valid<Backend>(rng);
+  }
+  if (::testing::Test::HasFatalFailure()) return;
+  {
+    SCOPED_TRACE("packed, camera table");
+    packed_camera<Backend>(rng);
+  }
+  if (::testing::Test::HasFatalFailure()) return;
+  {
+    SCOPED_TRACE("packed, corrupt tables");
+    packed_corrupt<Backend>(rng);
+  }
+}
+
+// The scalar packed kernel against the table's specification: the packing
+// (lane padding, repeated taps, masks) is exact.
+TEST(RemapPacked, ScalarMatchesTableSpecification) { check_packed<rb::Scalar>(); }
+
+#if BEELINE_HAVE_X86_BACKENDS
+TEST(RemapPacked, Sse2MatchesScalar) {
+  if (!__builtin_cpu_supports("sse2")) GTEST_SKIP() << "no SSE2 on this CPU";
+  check_packed<rb::Sse2>();
+}
+TEST(RemapPacked, Avx2MatchesScalar) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
+  check_packed<rb::Avx2>();
+}
+#endif
+
+#if BEELINE_HAVE_NEON_BACKEND
+TEST(RemapPacked, NeonMatchesScalar) { check_packed<rb::Neon>(); }
+#endif
+
+// pack_remap_table's and the kernel's refusals.
+TEST(RemapPacked, BadInputIsReported) {
+  std::mt19937 rng(9);
+  const Case c = make_case(rng, 37, 5, 40, 30, Codes::runs, -1, 10);
+  Packed p;
+  EXPECT_EQ(pack(c, p, c.raw_w - 1), Status::stride_too_small);
+  EXPECT_EQ(pack(c, p, -1, 1), Status::table_capacity);
+  EXPECT_EQ(pack(c, p, std::ptrdiff_t{1} << 31), Status::too_large);
+  Case bad = c;
+  bad.code[3] = 0x20;
+  EXPECT_EQ(pack(bad, p), Status::table_corrupt);
+  ASSERT_EQ(pack(c, p), Status::ok);
+  const beeline::PackedRemapMemory none{};
+  beeline::PackedRemapTableView v;
+  EXPECT_EQ(beeline::pack_remap_table(c.view(), c.raw_stride, none, &v), Status::null_buffer);
+  Packed q;
+  ASSERT_EQ(pack(c, q), Status::ok);
+  const beeline::PackedRemapMemory m{q.log2.data(), q.mask.data(),   q.log2.size(), q.rows.data(), q.rows.size() - 1,
+                                     q.offset.data(), q.weight.data(), q.view.vectors()};
+  EXPECT_EQ(beeline::pack_remap_table(c.view(), c.raw_stride, m, &v), Status::table_capacity);
+  EXPECT_EQ(beeline::pack_remap_table(c.view(), c.raw_stride, m, nullptr), Status::null_buffer);
+
+  std::vector<std::uint8_t> out;
+  EXPECT_EQ(run_packed<rb::Default>(c, p.view, out, 0, c.h + 1), Status::bad_parameter);
+  EXPECT_EQ(run_packed<rb::Default>(c, p.view, out, 2, 1), Status::bad_parameter);
+  beeline::PackedRemapTableView nul = p.view;
+  nul.offset = nullptr;
+  EXPECT_EQ(run_packed<rb::Default>(c, nul, out), Status::null_buffer);
+  EXPECT_EQ(beeline::validate_packed_remap_table(nul), Status::null_buffer);
+  Case small = c;
+  small.w = c.w - 1;  // the output of another size
+  small.out_stride = small.w;
+  EXPECT_EQ(run_packed<rb::Default>(small, p.view, out), Status::table_mismatch);
+  EXPECT_TRUE(std::all_of(out.begin(), out.end(), [](std::uint8_t b) { return b == 0xA5; }));
+  EXPECT_EQ(beeline::validate_packed_remap_table(p.view, p.view.vectors() - 1), Status::too_large);
+  p.rows[0] = 1;
+  EXPECT_EQ(beeline::validate_packed_remap_table(p.view), Status::table_corrupt);
+}
 
 }  // namespace

@@ -52,7 +52,7 @@ include(GoogleTest)
 # (examples/firmware) runs the same kernels bit for bit against the host.
 set(_skip "RemapAntiAliasing.*:PlaneFitAccuracy.*")
 if(BEELINE_FW_CPU STREQUAL "m4f")
-  string(APPEND _skip ":RemapGenerate.*:RemapKernel.*:RemapSimd.*:Pipeline.*:PipelineChecks.*:ClosedLoop.*"
+  string(APPEND _skip ":RemapGenerate.*:RemapKernel.*:RemapSimd.*:RemapPacked.*:Pipeline.*:PipelineChecks.*:ClosedLoop.*"
                       ":SadMatcher.RecoversSubpixelShiftOfTexture")
 endif()
 set(BEELINE_MCU_SKIP "${_skip}")

@@ -9,7 +9,7 @@
 # cross-<arch>-count), then runs each case with 0 frames ("00") and with 10
 # ("10", same argument length) under `env -i`, so that start-up (rendering the
 # frames, generating the tables) cancels out; prints (N10 - N0) / 10. Counts
-# are repeatable run to run for the same binary. About 35 s per run, 16 runs
+# are repeatable run to run for the same binary. About 35 s per run, 22 runs
 # per target, on this 2-core machine.
 set -eu
 cd "$(dirname "$0")/../.."
@@ -30,8 +30,8 @@ for arch in ${*:-aarch64 armv7}; do
     env -i $emu -plugin "$plugin" -d plugin "$exe" "$@" 2>&1 >/dev/null |
       sed -n 's/^insn_count: \([0-9]*\) instructions$/\1/p'
   }
-  for case in "only=remap" "only=remap single" "only=scharr" "only=match scalar" "only=match neon" \
-              "only=match oneway neon" "scalar" "neon"; do
+  for case in "only=remap" "only=remap packed" "only=remap single" "only=remap single packed" "only=scharr" "only=match scalar" "only=match neon" \
+              "only=match oneway neon" "scalar" "neon" "packed neon"; do
     # shellcheck disable=SC2086
     n0=$(count 00 $case)
     # shellcheck disable=SC2086

@@ -34,6 +34,7 @@
 #include "beeline/remap/remap_dsp.hpp"
 #include "beeline/remap/remap_neon.hpp"
 #include "beeline/remap/remap_sse2.hpp"
+#include "beeline/remap/packed_table.hpp"
 #include "beeline/remap/table.hpp"
 
 namespace beeline {
@@ -50,6 +51,9 @@ namespace remap_backend {
 struct Scalar {
   static constexpr Target target = Target::scalar;
   static bool row(const RemapTableView&, const ImageView<const std::uint8_t>&, std::uint8_t*, int) noexcept {
+    return false;
+  }
+  static bool packed_row(const PackedRemapTableView&, const std::uint8_t*, std::uint8_t*, int) noexcept {
     return false;
   }
 };
@@ -148,6 +152,87 @@ template <typename Backend = remap_backend::Default>
 inline Status remap(const RemapTableView& t, ImageView<const std::uint8_t> raw, ImageView<std::uint8_t> out) noexcept {
   if (Status s = detail::check_remap_args(t, raw, out); s != Status::ok) return s;
   return remap_rows<Backend>(t, raw, out, 0, t.height);
+}
+
+// The packed table's kernel (remap/packed_table.hpp): the same image as
+// remap() on the table it was packed from, bit for bit, with the raw offsets
+// and weights loaded instead of computed. The scalar code here is its
+// specification; each output row starts with one call to
+// `Backend::packed_row(t, raw, dst, k)`, under the contract of remap_rows.
+// Checked per row and group: row spans, group codes, and every tap's offset
+// against max_offset() (a compare per tap); weights are not (a weight above
+// 128 gives wrong grey levels, never a wrong address; validate once with
+// validate_packed_remap_table()). Errors: null_buffer, zero_size,
+// stride_too_small (views), table_mismatch (raw or out not the table's sizes,
+// or raw not its stride), bad_parameter (row range), table_corrupt.
+template <typename Backend = remap_backend::Default>
+inline Status remap_packed_rows(const PackedRemapTableView& t, ImageView<const std::uint8_t> raw,
+                                ImageView<std::uint8_t> out, int row_begin, int row_end) noexcept {
+  if (t.group_log2 == nullptr || t.group_mask == nullptr || t.row_start == nullptr || t.offset == nullptr ||
+      t.weight == nullptr)
+    return Status::null_buffer;
+  if (Status s = check_view(raw); s != Status::ok) return s;
+  if (Status s = check_view(out); s != Status::ok) return s;
+  if (!raw.same_size(t.raw_width, t.raw_height) || raw.stride != t.raw_stride || !out.same_size(t.width, t.height))
+    return Status::table_mismatch;
+  if (row_begin < 0 || row_end < row_begin || row_end > t.height) return Status::bad_parameter;
+
+  const bool raw_too_small = t.raw_width < 2 || t.raw_height < 2;
+  const std::uint64_t omax = raw_too_small ? 0 : t.max_offset();
+  const std::uint32_t total = t.row_start[t.height];
+  const std::ptrdiff_t stride = raw.stride;
+  const int groups = t.groups_per_row();
+  const int npx = remap_packed_group_pixels(t.width);
+
+  for (int k = row_begin; k < row_end; ++k) {
+    std::uint8_t* dst = out.row(k);
+    if (Backend::packed_row(t, raw.data, dst, k)) continue;
+    std::uint32_t p = t.row_start[k];
+    const std::uint32_t end = t.row_start[k + 1];
+    if (end < p || end > total) return Status::table_corrupt;
+    for (int g = 0; g < groups; ++g) {
+      const std::size_t gi = static_cast<std::size_t>(k) * static_cast<std::size_t>(groups) + static_cast<std::size_t>(g);
+      const int c0 = remap_packed_group_column(g, t.width);
+      const std::uint8_t l = t.group_log2[gi];
+      if (l == remap_packed_empty) {
+        for (int j = 0; j < npx; ++j) dst[c0 + j] = 0;
+        continue;
+      }
+      if (l > remap_packed_max_log2 || raw_too_small) return Status::table_corrupt;
+      const std::uint32_t nv = 1u << l;
+      if (nv > end - p) return Status::table_corrupt;
+      std::uint32_t sum[remap_packed_lanes] = {};
+      for (std::uint32_t i = 0; i < nv; ++i) {
+        const std::size_t base = (static_cast<std::size_t>(p) + i) * remap_packed_lanes;
+        for (int j = 0; j < remap_packed_lanes; ++j) {
+          const std::uint32_t off = t.offset[base + static_cast<std::size_t>(j)];
+          if (off > omax) return Status::table_corrupt;
+          const std::uint8_t* s0 = raw.data + off;
+          const std::uint8_t* s1 = s0 + stride;
+          const std::uint32_t w = t.weight[base + static_cast<std::size_t>(j)];
+          const std::uint32_t wx1 = w & 0xFFu;
+          const std::uint32_t wx0 = static_cast<std::uint32_t>(remap_one) - wx1;
+          const std::uint32_t wy1 = w >> 8;
+          const std::uint32_t wy0 = static_cast<std::uint32_t>(remap_one) - wy1;
+          sum[j] += (s0[0] * wx0 + s0[1] * wx1) * wy0 + (s1[0] * wx0 + s1[1] * wx1) * wy1;
+        }
+      }
+      p += nv;
+      const int shift = 2 * remap_frac_bits + l;
+      for (int j = 0; j < npx; ++j)
+        dst[c0 + j] = ((t.group_mask[gi] >> j) & 1u) != 0
+                          ? static_cast<std::uint8_t>((sum[j] + (1u << (shift - 1))) >> shift)
+                          : std::uint8_t{0};
+    }
+    if (p != end) return Status::table_corrupt;
+  }
+  return Status::ok;
+}
+
+template <typename Backend = remap_backend::Default>
+inline Status remap_packed(const PackedRemapTableView& t, ImageView<const std::uint8_t> raw,
+                           ImageView<std::uint8_t> out) noexcept {
+  return remap_packed_rows<Backend>(t, raw, out, 0, t.height);
 }
 
 }  // namespace beeline

@@ -34,6 +34,7 @@
 #include "beeline/core/fixed_point.hpp"
 #include "beeline/core/image.hpp"
 #include "beeline/core/target.hpp"
+#include "beeline/remap/packed_table.hpp"
 #include "beeline/remap/remap_runs.hpp"
 #include "beeline/remap/table.hpp"
 
@@ -101,6 +102,10 @@ struct Dsp {
   static bool row(const RemapTableView& t, const ImageView<const std::uint8_t>& raw, std::uint8_t* dst,
                   int k) noexcept {
     return remap_row_runs<DspKernel>(t, raw, dst, k);
+  }
+  // Packed tables: the scalar kernel (remap_packed_rows).
+  static bool packed_row(const PackedRemapTableView&, const std::uint8_t*, std::uint8_t*, int) noexcept {
+    return false;
   }
 };
 
