@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "beeline/pipeline.hpp"
+#include "beeline/remap/packed_table.hpp"
 #include "beeline/remap/generate.hpp"
 #include "beeline/sim/texture.hpp"
 
@@ -109,6 +110,53 @@ TEST(Pipeline, RejectsBadSetUpAndFrames) {
   EXPECT_EQ(fx.pipeline->process({nullptr, raw_w, raw_h}, r), Status::null_buffer);
   EXPECT_EQ(fx.pipeline->process(f, {fx.rear_raw.data(), raw_w, raw_h, raw_w - 1}), Status::stride_too_small);
   EXPECT_EQ(fx.pipeline->process(f, r), Status::ok);
+}
+
+// Packed tables (remap/packed_table.hpp): the same remapped images and map
+// as the tables they were packed from, and their refusals.
+TEST(Pipeline, PackedTablesGiveTheSameFrame) {
+  Fixture fx;
+  using Packed = beeline::PackedRemapTableStorage<64, 96, 8 * 96 * 16>;
+  auto front = std::make_unique<Packed>();
+  auto rear = std::make_unique<Packed>();
+  ASSERT_LE(beeline::remap_packed_vectors(fx.front_table->view()), Packed::max_groups * 16);
+  ASSERT_EQ(beeline::pack_remap_table(fx.front_table->view(), raw_w, front->memory(), &front->table), Status::ok);
+  ASSERT_EQ(beeline::pack_remap_table(fx.rear_table->view(), raw_w, rear->memory(), &rear->table), Status::ok);
+  auto packed = std::make_unique<beeline::Pipeline<Config>>();
+  beeline::MatchParams mp;
+  mp.window = 7;
+  ASSERT_EQ(fx.pipeline->configure(fx.front_table->view(), fx.rear_table->view(), mp), Status::ok);
+  ASSERT_EQ(packed->configure(front->view(), rear->view(), mp), Status::ok);
+  const beeline::ImageView<const std::uint8_t> f(fx.front_raw.data(), raw_w, raw_h), r(fx.rear_raw.data(), raw_w, raw_h);
+  ASSERT_EQ(fx.pipeline->process(f, r), Status::ok);
+  ASSERT_EQ(packed->process(f, r), Status::ok);
+  int valid = 0;
+  for (int k = 0; k < 96; ++k)
+    for (int c = 0; c < 64; ++c) {
+      ASSERT_EQ(packed->remapped_front()(c, k), fx.pipeline->remapped_front()(c, k)) << c << "," << k;
+      ASSERT_EQ(packed->remapped_rear()(c, k), fx.pipeline->remapped_rear()(c, k)) << c << "," << k;
+      ASSERT_EQ(packed->disparity()(c, k), fx.pipeline->disparity()(c, k)) << c << "," << k;
+      valid += packed->disparity()(c, k) >= 0;
+    }
+  EXPECT_GT(valid, 100);
+
+  // Raw frames of another stride than the tables were packed for.
+  std::vector<std::uint8_t> wide(static_cast<std::size_t>(raw_w + 4) * raw_h);
+  EXPECT_EQ(packed->process({wide.data(), raw_w, raw_h, raw_w + 4}, r), Status::table_mismatch);
+  EXPECT_EQ(packed->process(f, {wide.data(), raw_w, raw_h, raw_w + 4}), Status::table_mismatch);
+  // Packed tables for another size, or corrupt: refused at configure.
+  beeline::PackedRemapTableView small = front->view();
+  small.height = 90;
+  EXPECT_EQ(packed->configure(small, rear->view(), mp), Status::table_mismatch);
+  const std::uint32_t saved = front->offset[5];
+  front->offset[5] = static_cast<std::uint32_t>(front->view().max_offset()) + 1;
+  EXPECT_EQ(packed->configure(front->view(), rear->view(), mp), Status::table_corrupt);
+  EXPECT_EQ(packed->process(f, r), Status::not_configured);
+  front->offset[5] = saved;
+  // Back to plain tables: the table path again.
+  ASSERT_EQ(packed->configure(fx.front_table->view(), fx.rear_table->view(), mp), Status::ok);
+  std::vector<std::uint8_t> narrow(static_cast<std::size_t>(raw_w + 4) * raw_h, 9);
+  EXPECT_EQ(packed->process({narrow.data(), raw_w, raw_h, raw_w + 4}, r), Status::ok);  // any stride
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "beeline/core/status.hpp"
 #include "beeline/filter/scharr.hpp"
 #include "beeline/health/frame_check.hpp"
+#include "beeline/remap/packed_table.hpp"
 #include "beeline/remap/remap.hpp"
 #include "beeline/remap/table.hpp"
 #include "beeline/stereo/sad.hpp"
@@ -53,6 +54,29 @@ class Pipeline {
     if (Status s = matcher_.configure(match, width, height); s != Status::ok) return s;
     front_table_ = front_table;
     rear_table_ = rear_table;
+    packed_ = false;
+    prefilter_shift_ = prefilter_shift;
+    configured_ = true;
+    return Status::ok;
+  }
+
+  // The same with packed tables (remap/packed_table.hpp): the same images,
+  // fewer instructions on the SIMD hosts; the raw frames must then have the
+  // stride the tables were packed for (else table_mismatch per frame). The
+  // tables stay the caller's, like the others.
+  Status configure(const PackedRemapTableView& front_table, const PackedRemapTableView& rear_table,
+                   const MatchParams& match, int prefilter_shift = scharr_default_shift) noexcept {
+    configured_ = false;
+    if (front_table.width != width || front_table.height != height || rear_table.width != width ||
+        rear_table.height != height)
+      return Status::table_mismatch;
+    if (Status s = validate_packed_remap_table(front_table); s != Status::ok) return s;
+    if (Status s = validate_packed_remap_table(rear_table); s != Status::ok) return s;
+    if (!scharr_shift_valid(prefilter_shift)) return Status::bad_parameter;
+    if (Status s = matcher_.configure(match, width, height); s != Status::ok) return s;
+    front_packed_ = front_table;
+    rear_packed_ = rear_table;
+    packed_ = true;
     prefilter_shift_ = prefilter_shift;
     configured_ = true;
     return Status::ok;
@@ -61,8 +85,7 @@ class Pipeline {
   // Runs one frame. On an error the outputs are not to be used.
   Status process(ImageView<const std::uint8_t> front_raw, ImageView<const std::uint8_t> rear_raw) noexcept {
     if (!configured_) return Status::not_configured;
-    Status s = remap(front_table_, front_raw, front_.view());
-    if (s == Status::ok) s = remap(rear_table_, rear_raw, rear_.view());
+    Status s = remap_pair(front_raw, rear_raw);
     if (s == Status::ok) s = scharr_u8(front_.view(), front_g_.view(), Axis::y, prefilter_shift_);
     if (s == Status::ok) s = scharr_u8(rear_.view(), rear_g_.view(), Axis::y, prefilter_shift_);
     if (s == Status::ok) s = matcher_.match(front_g_.view(), rear_g_.view(), disparity_.view());
@@ -84,8 +107,7 @@ class Pipeline {
       return fail(health, Status::not_configured);
     }
     if (check.check_arrival(pair, health) != Fault::none) return skipped();
-    Status s = remap(front_table_, pair.front, front_.view());
-    if (s == Status::ok) s = remap(rear_table_, pair.rear, rear_.view());
+    Status s = remap_pair(pair.front, pair.rear);
     if (s != Status::ok) return fail(health, s);
     if (check.check_images(front_.view(), rear_.view(), health) != Fault::none) return skipped();
     s = scharr_u8(front_.view(), front_g_.view(), Axis::y, prefilter_shift_);
@@ -101,6 +123,12 @@ class Pipeline {
   ImageView<const disparity_q4> disparity() const noexcept { return disparity_.view(); }
 
  private:
+  Status remap_pair(ImageView<const std::uint8_t> front_raw, ImageView<const std::uint8_t> rear_raw) noexcept {
+    Status s = packed_ ? remap_packed(front_packed_, front_raw, front_.view()) : remap(front_table_, front_raw, front_.view());
+    if (s == Status::ok)
+      s = packed_ ? remap_packed(rear_packed_, rear_raw, rear_.view()) : remap(rear_table_, rear_raw, rear_.view());
+    return s;
+  }
   Status skipped() noexcept {
     const ImageView<disparity_q4> d = disparity_.view();
     for (int k = 0; k < d.height; ++k)
@@ -117,6 +145,9 @@ class Pipeline {
 
   RemapTableView front_table_{};
   RemapTableView rear_table_{};
+  PackedRemapTableView front_packed_{};
+  PackedRemapTableView rear_packed_{};
+  bool packed_ = false;
   // Zero until configure(), like every member here, so that a static
   // Pipeline is placed in .bss, not .data (see FixedImage).
   int prefilter_shift_ = 0;
