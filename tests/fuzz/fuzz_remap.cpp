@@ -6,6 +6,11 @@
 // given, whatever the table (every array is sized exactly, so ASan sees any
 // overrun). Every SIMD backend the build and CPU have (remap/remap.hpp) gives
 // the scalar specification's Status and bytes, on every table, corrupt or not.
+// A valid table is also packed (remap/packed_table.hpp): remap_packed gives
+// the table's bytes with every backend; the packed arrays are then corrupted
+// from the input (offsets, group codes, masks, weights, row starts), and
+// every backend gives the scalar packed kernel's Status and bytes, reading
+// nothing outside its arrays.
 #include <fuzzer/FuzzedDataProvider.h>
 
 #include <cmath>
@@ -13,6 +18,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "beeline/remap/packed_table.hpp"
 #include "beeline/remap/remap.hpp"
 #include "beeline/remap/table.hpp"
 #include "fuzz_util.hpp"
@@ -46,6 +52,35 @@ void check_backends(const beeline::RemapTableView& t, const beeline::ImageView<c
   check_backend<beeline::remap_backend::Neon>(t, rv, out, w, h, out_stride, b0, b1);
 #endif
   (void)t, (void)rv, (void)out, (void)w, (void)h, (void)out_stride, (void)b0, (void)b1;
+}
+
+template <typename Backend>
+Status packed_with(const beeline::PackedRemapTableView& p, const beeline::ImageView<const std::uint8_t>& rv,
+                   std::vector<std::uint8_t>& out, int w, int h, int out_stride, int b0, int b1) {
+  const beeline::ImageView<std::uint8_t> ov(out.data(), w, h, out_stride);
+  return b0 == -2 ? beeline::remap_packed<Backend>(p, rv, ov) : beeline::remap_packed_rows<Backend>(p, rv, ov, b0, b1);
+}
+
+// Every backend's packed kernel against the scalar one; returns the scalar's Status.
+Status check_packed_backends(const beeline::PackedRemapTableView& p, const beeline::ImageView<const std::uint8_t>& rv,
+                             const std::vector<std::uint8_t>& out, std::vector<std::uint8_t>& want, int w, int h,
+                             int out_stride, int b0, int b1) {
+  want = out;
+  const Status sw = packed_with<beeline::remap_backend::Scalar>(p, rv, want, w, h, out_stride, b0, b1);
+  const auto one = [&](auto backend) {
+    std::vector<std::uint8_t> got = out;
+    BEELINE_FUZZ_CHECK(packed_with<decltype(backend)>(p, rv, got, w, h, out_stride, b0, b1) == sw);
+    BEELINE_FUZZ_CHECK(got == want);
+  };
+#if BEELINE_HAVE_X86_BACKENDS
+  one(beeline::remap_backend::Sse2{});
+  if (__builtin_cpu_supports("avx2")) one(beeline::remap_backend::Avx2{});
+#endif
+#if BEELINE_HAVE_NEON_BACKEND
+  one(beeline::remap_backend::Neon{});
+#endif
+  (void)one;
+  return sw;
 }
 
 }  // namespace
@@ -126,6 +161,47 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   } else {
     BEELINE_FUZZ_CHECK(valid == Status::table_corrupt || valid == Status::too_large);
+  }
+  // The packed form of a valid table, in arrays of exactly its size.
+  if (valid == Status::ok) {
+    const std::size_t nv = beeline::remap_packed_vectors(t);
+    const std::size_t groups = static_cast<std::size_t>(beeline::remap_packed_groups_per_row(w)) * h;
+    std::vector<std::uint8_t> log2(groups), mask(groups);
+    std::vector<std::uint32_t> prow(static_cast<std::size_t>(h) + 1), off(nv * 8);
+    std::vector<std::uint16_t> wt(nv * 8);
+    off.reserve(1), wt.reserve(1);  // non-null when there are no vectors
+    beeline::PackedRemapTableView p;
+    const Status sp = beeline::pack_remap_table(
+        t, raw_stride, {log2.data(), mask.data(), groups, prow.data(), prow.size(), off.data(), wt.data(), nv}, &p);
+    BEELINE_FUZZ_CHECK(sp == Status::ok);
+    if (sp == Status::ok) {
+      BEELINE_FUZZ_CHECK(beeline::validate_packed_remap_table(p) == Status::ok);
+      std::vector<std::uint8_t> fresh(out.size(), 0xA5), want;
+      BEELINE_FUZZ_CHECK(check_packed_backends(p, rv, fresh, want, w, h, out_stride, -2, -2) == Status::ok);
+      BEELINE_FUZZ_CHECK(want == out);
+      // Corruptions from the input, then every backend against the scalar kernel.
+      for (int i = in.ConsumeIntegralInRange(0, 4); i > 0; --i) {
+        switch (in.ConsumeIntegralInRange(0, 4)) {
+          case 0:
+            if (!off.empty()) off[in.ConsumeIntegralInRange<std::size_t>(0, off.size() - 1)] = in.ConsumeIntegral<std::uint32_t>();
+            break;
+          case 1: log2[in.ConsumeIntegralInRange<std::size_t>(0, groups - 1)] = in.ConsumeIntegral<std::uint8_t>(); break;
+          case 2: mask[in.ConsumeIntegralInRange<std::size_t>(0, groups - 1)] = in.ConsumeIntegral<std::uint8_t>(); break;
+          case 3:
+            if (!wt.empty()) wt[in.ConsumeIntegralInRange<std::size_t>(0, wt.size() - 1)] = in.ConsumeIntegral<std::uint16_t>();
+            break;
+          default: {
+            // A row start moved, within the arrays (row_start[h] is their size).
+            const int at = in.ConsumeIntegralInRange(0, h - 1);
+            prow[static_cast<std::size_t>(at)] = in.ConsumeIntegralInRange<std::uint32_t>(0, static_cast<std::uint32_t>(nv));
+            break;
+          }
+        }
+      }
+      check_packed_backends(p, rv, fresh, want, w, h, out_stride, -2, -2);
+      const int pb0 = in.ConsumeIntegralInRange(-1, h + 1), pb1 = in.ConsumeIntegralInRange(-1, h + 1);
+      check_packed_backends(p, rv, fresh, want, w, h, out_stride, pb0, pb1);
+    }
   }
   // A band of rows, on any table.
   const int b0 = in.ConsumeIntegralInRange(-1, h + 1);

@@ -82,8 +82,10 @@ struct PackedRemapTableView {
   int groups_per_row() const noexcept { return remap_packed_groups_per_row(width); }
   std::uint32_t vectors() const noexcept { return row_start != nullptr && height > 0 ? row_start[height] : 0u; }
   std::size_t bytes() const noexcept { return remap_packed_bytes(width, height, vectors()); }
-  // The largest legal offset: a tap there reads up to the raw image's last byte.
+  // The largest legal offset: a tap there reads up to the raw image's last
+  // byte (0 for a raw image under 2 x 2, which no tap fits).
   std::uint64_t max_offset() const noexcept {
+    if (raw_width < 2 || raw_height < 2) return 0;
     return static_cast<std::uint64_t>(raw_height - 2) * static_cast<std::uint64_t>(raw_stride) +
            static_cast<std::uint64_t>(raw_width - 2);
   }
@@ -241,7 +243,7 @@ inline Status validate_packed_remap_table(const PackedRemapTableView& t,
   if (t.group_log2 == nullptr || t.group_mask == nullptr || t.row_start == nullptr || t.offset == nullptr ||
       t.weight == nullptr)
     return Status::null_buffer;
-  if (t.width <= 0 || t.height <= 0 || t.raw_width < 2 || t.raw_height < 2) return Status::zero_size;
+  if (t.width <= 0 || t.height <= 0 || t.raw_width <= 0 || t.raw_height <= 0) return Status::zero_size;
   if (t.raw_stride < t.raw_width) return Status::stride_too_small;
   if (static_cast<std::uint64_t>(t.raw_height - 1) * static_cast<std::uint64_t>(t.raw_stride) +
           static_cast<std::uint64_t>(t.raw_width) >
@@ -251,7 +253,7 @@ inline Status validate_packed_remap_table(const PackedRemapTableView& t,
   if (t.row_start[t.height] > vector_capacity) return Status::too_large;
   const int groups = t.groups_per_row();
   const int n = remap_packed_group_pixels(t.width);
-  const std::uint64_t omax = t.max_offset();
+  const std::uint64_t omax = t.raw_width < 2 || t.raw_height < 2 ? 0 : t.max_offset();
   for (int k = 0; k < t.height; ++k) {
     const std::uint32_t begin = t.row_start[k], end = t.row_start[k + 1];
     if (end < begin || end > t.row_start[t.height]) return Status::table_corrupt;
@@ -265,6 +267,7 @@ inline Status validate_packed_remap_table(const PackedRemapTableView& t,
       claimed += std::uint64_t{1} << l;
     }
     if (claimed != end - begin) return Status::table_corrupt;
+    if (end != begin && (t.raw_width < 2 || t.raw_height < 2)) return Status::table_corrupt;  // no tap fits
     for (std::size_t i = std::size_t{begin} * remap_packed_lanes; i < std::size_t{end} * remap_packed_lanes; ++i)
       if (t.offset[i] > omax || (t.weight[i] & 0xFF) > remap_one || (t.weight[i] >> 8) > remap_one)
         return Status::table_corrupt;
