@@ -824,7 +824,9 @@ TEST(RemapPacked, BadInputIsReported) {
   Packed p;
   EXPECT_EQ(pack(c, p, c.raw_w - 1), Status::stride_too_small);
   EXPECT_EQ(pack(c, p, -1, 1), Status::table_capacity);
-  EXPECT_EQ(pack(c, p, std::ptrdiff_t{1} << 31), Status::too_large);
+  // Offsets past 2^31 - 1 (a stride that fits a 32-bit ptrdiff_t).
+  EXPECT_EQ(pack(c, p, std::ptrdiff_t{0x7FFFFFFF} / (c.raw_h - 1) + 1), Status::too_large);
+  EXPECT_EQ(pack(c, p, (std::ptrdiff_t{0x7FFFFFFF} - c.raw_w) / (c.raw_h - 1)), Status::ok);
   Case bad = c;
   bad.code[3] = 0x20;
   EXPECT_EQ(pack(bad, p), Status::table_corrupt);
