@@ -84,6 +84,18 @@ void BM_ours_remap_x2_singletap(benchmark::State& state) {
 }
 BENCHMARK(BM_ours_remap_x2_singletap)->Unit(benchmark::kMicrosecond);
 
+// Whether the entry is skipped: it needs AVX2 and the CPU has none.
+bool skip_without_avx2(benchmark::State& state, bool needs_avx2) {
+#if BEELINE_HAVE_X86_BACKENDS
+  if (needs_avx2 && !__builtin_cpu_supports("avx2")) {
+    state.SkipWithError("no AVX2 on this CPU");
+    return true;
+  }
+#endif
+  (void)state, (void)needs_avx2;
+  return false;
+}
+
 // The same remaps with each backend (remap/remap.hpp), for the comparison in
 // one run; the two above run the build's default backend.
 template <typename Backend>
@@ -99,14 +111,7 @@ void remap_pair_with(const beeline::RemapTableView& t, std::vector<std::uint8_t>
 
 template <typename Backend>
 void BM_ours_remap_x2_backend(benchmark::State& state, bool multi, bool needs_avx2) {
-#if BEELINE_HAVE_X86_BACKENDS
-  if (needs_avx2 && !__builtin_cpu_supports("avx2")) {
-    state.SkipWithError("no AVX2 on this CPU");
-    return;
-  }
-#else
-  (void)needs_avx2;
-#endif
+  if (skip_without_avx2(state, needs_avx2)) return;
   const beeline::RemapTableView& t = multi ? ref->table_multi.view : ref->table_single.view;
   std::vector<std::uint8_t> f(static_cast<std::size_t>(out_w) * out_h), r(f.size());
   for (auto _ : state) remap_pair_with<Backend>(t, f, r);
@@ -143,14 +148,7 @@ void remap_pair_packed(const beeline::PackedRemapTableView& t, std::vector<std::
 
 template <typename Backend>
 void BM_ours_remap_x2_packed_backend(benchmark::State& state, bool multi, bool needs_avx2) {
-#if BEELINE_HAVE_X86_BACKENDS
-  if (needs_avx2 && !__builtin_cpu_supports("avx2")) {
-    state.SkipWithError("no AVX2 on this CPU");
-    return;
-  }
-#else
-  (void)needs_avx2;
-#endif
+  if (skip_without_avx2(state, needs_avx2)) return;
   const beeline::PackedRemapTableView& t = multi ? ref->packed_multi.view : ref->packed_single.view;
   std::vector<std::uint8_t> f(static_cast<std::size_t>(out_w) * out_h), r(f.size()), wf(f.size()), wr(f.size());
   remap_pair_with<beeline::remap_backend::Scalar>(multi ? ref->table_multi.view : ref->table_single.view, wf, wr);

@@ -57,6 +57,21 @@ BEELINE_REMAP_AVX2_FN __m256i join(__m128i lo, __m128i hi) {
   return _mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1);
 }
 
+// One tap of 16 lanes (two 8-lane halves) added to their sums:
+// sse2_ops::accumulate in each 128-bit half.
+BEELINE_REMAP_AVX2_FN void accumulate(__m256i a, __m256i b, __m256i wf, __m256i& acc_lo, __m256i& acc_hi) {
+  const __m256i lo8 = _mm256_set1_epi16(0x00FF);
+  const __m256i k128 = _mm256_set1_epi16(remap_one);
+  const __m256i fx = _mm256_and_si256(wf, lo8), fy = _mm256_srli_epi16(wf, 8);
+  const __m256i wx0 = _mm256_sub_epi16(k128, fx), wy0 = _mm256_sub_epi16(k128, fy);
+  const __m256i h0 = _mm256_add_epi16(_mm256_mullo_epi16(_mm256_and_si256(a, lo8), wx0),
+                                      _mm256_mullo_epi16(_mm256_srli_epi16(a, 8), fx));
+  const __m256i h1 = _mm256_add_epi16(_mm256_mullo_epi16(_mm256_and_si256(b, lo8), wx0),
+                                      _mm256_mullo_epi16(_mm256_srli_epi16(b, 8), fx));
+  acc_lo = _mm256_add_epi32(acc_lo, _mm256_madd_epi16(_mm256_unpacklo_epi16(h0, h1), _mm256_unpacklo_epi16(wy0, fy)));
+  acc_hi = _mm256_add_epi32(acc_hi, _mm256_madd_epi16(_mm256_unpackhi_epi16(h0, h1), _mm256_unpackhi_epi16(wy0, fy)));
+}
+
 // Packed tables (packed_table.hpp): whether tap vectors [p, end) all have
 // offsets <= omax and weights <= 128, by unsigned maxima.
 BEELINE_REMAP_AVX2_FN bool packed_vectors_ok(const PackedRemapTableView& t, std::uint32_t p, std::uint32_t end,
@@ -81,78 +96,26 @@ BEELINE_REMAP_AVX2_FN bool packed_vectors_ok(const PackedRemapTableView& t, std:
   return _mm256_movemask_epi8(ok) == -1;
 }
 
-// Row k of packed table t (checked vectors): two tap vectors a step, one in
-// each 128-bit half, with Sse2Kernel::run's arithmetic.
-BEELINE_REMAP_AVX2_FN bool packed_row(const PackedRemapTableView& t, const std::uint8_t* raw, std::uint8_t* dst,
-                                      int k) {
-  if (t.raw_width < 2 || t.raw_height < 2) return false;
-  const std::uint64_t omax = t.max_offset();
-  if (omax > 0x7FFFFFFFu) return false;
-  std::uint32_t p = t.row_start[k];
-  const std::uint32_t end = t.row_start[k + 1];
-  if (end < p || end > t.row_start[t.height]) return false;
-  if (!packed_vectors_ok(t, p, end, static_cast<std::uint32_t>(omax))) return false;
-  const std::uint8_t* const r0 = raw;
-  const std::uint8_t* const r1 = raw + t.raw_stride;
-  const int groups = t.groups_per_row();
-  const int npx = remap_packed_group_pixels(t.width);
-  const __m256i lo8 = _mm256_set1_epi16(0x00FF);
-  const __m256i k128 = _mm256_set1_epi16(remap_one);
-  const __m128i bits = _mm_setr_epi16(1, 2, 4, 8, 16, 32, 64, 128);
-  const std::uint8_t* codes = t.group_log2 + static_cast<std::ptrdiff_t>(k) * groups;
-  const std::uint8_t* masks = t.group_mask + static_cast<std::ptrdiff_t>(k) * groups;
-  for (int g = 0; g < groups; ++g) {
-    const int c0 = remap_packed_group_column(g, t.width);
-    const std::uint8_t l = codes[g];
-    __m128i px = _mm_setzero_si128();
-    if (l != remap_packed_empty) {
-      if (l > remap_packed_max_log2) return false;
-      const std::uint32_t nv = 1u << l;
-      if (nv > end - p) return false;
-      const std::uint32_t* o = t.offset + static_cast<std::size_t>(p) * remap_packed_lanes;
-      const std::uint16_t* w = t.weight + static_cast<std::size_t>(p) * remap_packed_lanes;
-      __m256i acc_lo = _mm256_setzero_si256(), acc_hi = _mm256_setzero_si256();
-      for (std::uint32_t i = 0; i < nv; i += 2, o += 2 * remap_packed_lanes, w += 2 * remap_packed_lanes) {
-        __m128i a0, b0, a1 = _mm_setzero_si128(), b1 = _mm_setzero_si128(), w1 = _mm_setzero_si128();
-        sse2_ops::packed_gather(o, r0, r1, a0, b0);
-        if (i + 1 < nv) {  // else the upper half is zero and adds nothing
-          sse2_ops::packed_gather(o + remap_packed_lanes, r0, r1, a1, b1);
-          w1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(w + remap_packed_lanes));
-        }
-        const __m256i a = join(a0, a1), b = join(b0, b1);
-        const __m256i wf = join(_mm_loadu_si128(reinterpret_cast<const __m128i*>(w)), w1);
-        const __m256i fx = _mm256_and_si256(wf, lo8), fy = _mm256_srli_epi16(wf, 8);
-        const __m256i wx0 = _mm256_sub_epi16(k128, fx), wy0 = _mm256_sub_epi16(k128, fy);
-        const __m256i h0 = _mm256_add_epi16(_mm256_mullo_epi16(_mm256_and_si256(a, lo8), wx0),
-                                            _mm256_mullo_epi16(_mm256_srli_epi16(a, 8), fx));
-        const __m256i h1 = _mm256_add_epi16(_mm256_mullo_epi16(_mm256_and_si256(b, lo8), wx0),
-                                            _mm256_mullo_epi16(_mm256_srli_epi16(b, 8), fx));
-        acc_lo = _mm256_add_epi32(acc_lo,
-                                  _mm256_madd_epi16(_mm256_unpacklo_epi16(h0, h1), _mm256_unpacklo_epi16(wy0, fy)));
-        acc_hi = _mm256_add_epi32(acc_hi,
-                                  _mm256_madd_epi16(_mm256_unpackhi_epi16(h0, h1), _mm256_unpackhi_epi16(wy0, fy)));
-      }
-      p += nv;
-      // Lanes 0..3 and 4..7: the two halves' sums.
-      const __m128i s_lo = _mm_add_epi32(_mm256_castsi256_si128(acc_lo), _mm256_extracti128_si256(acc_lo, 1));
-      const __m128i s_hi = _mm_add_epi32(_mm256_castsi256_si128(acc_hi), _mm256_extracti128_si256(acc_hi, 1));
-      const __m128i round = _mm_set1_epi32(1 << (2 * remap_frac_bits - 1 + l));
-      const __m128i shift = _mm_cvtsi32_si128(2 * remap_frac_bits + l);
-      const __m128i lo = _mm_srl_epi32(_mm_add_epi32(s_lo, round), shift);
-      const __m128i hi = _mm_srl_epi32(_mm_add_epi32(s_hi, round), shift);
-      const __m128i mapped = _mm_cmpeq_epi16(_mm_and_si128(_mm_set1_epi16(masks[g]), bits), bits);
-      px = _mm_and_si128(_mm_packs_epi32(lo, hi), mapped);  // each <= 255
+// A group of 2^l packed tap vectors (checked) into its 8 pixels: two tap
+// vectors a step, one in each 128-bit half, with Sse2Kernel::run's arithmetic.
+BEELINE_REMAP_AVX2_FN void packed_group(const std::uint32_t* o, const std::uint16_t* w, int l, std::uint8_t mask,
+                                        const std::uint8_t* r0, const std::uint8_t* r1, std::uint8_t* px) {
+  __m256i acc_lo = _mm256_setzero_si256(), acc_hi = _mm256_setzero_si256();
+  for (std::uint32_t i = 0, nv = 1u << l; i < nv; i += 2, o += 2 * remap_packed_lanes, w += 2 * remap_packed_lanes) {
+    __m128i a0, b0, a1 = _mm_setzero_si128(), b1 = _mm_setzero_si128(), w1 = _mm_setzero_si128();
+    sse2_ops::packed_gather(o, r0, r1, a0, b0);
+    if (i + 1 < nv) {  // else the upper half is zero and adds nothing
+      sse2_ops::packed_gather(o + remap_packed_lanes, r0, r1, a1, b1);
+      w1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(w + remap_packed_lanes));
     }
-    px = _mm_packus_epi16(px, px);
-    if (npx == remap_packed_lanes) {
-      _mm_storel_epi64(reinterpret_cast<__m128i*>(dst + c0), px);
-    } else {
-      std::uint8_t tmp[16];
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(tmp), px);
-      std::memcpy(dst + c0, tmp, static_cast<std::size_t>(npx));
-    }
+    const __m256i a = join(a0, a1), b = join(b0, b1);
+    const __m256i wf = join(_mm_loadu_si128(reinterpret_cast<const __m128i*>(w)), w1);
+    accumulate(a, b, wf, acc_lo, acc_hi);
   }
-  return p == end;
+  // Lanes 0..3 and 4..7: the two halves' sums.
+  sse2_ops::packed_store(_mm_add_epi32(_mm256_castsi256_si128(acc_lo), _mm256_extracti128_si256(acc_lo, 1)),
+                         _mm_add_epi32(_mm256_castsi256_si128(acc_hi), _mm256_extracti128_si256(acc_hi, 1)), l, mask,
+                         px);
 }
 
 }  // namespace avx2_ops
@@ -170,8 +133,6 @@ struct Avx2Kernel {
     const std::uint8_t* const r0 = f.raw;
     const std::ptrdiff_t stride = f.stride;
     const std::uint8_t* const r1 = r0 + stride;
-    const __m256i lo8 = _mm256_set1_epi16(0x00FF);
-    const __m256i k128 = _mm256_set1_epi16(remap_one);
     const __m256i round = _mm256_set1_epi32(1 << (2 * remap_frac_bits - 1 + L));
     for (int g = 0;; g += lanes) {
       if (g > npx - lanes) g = npx - lanes;  // the last group overlaps the one before
@@ -182,17 +143,7 @@ struct Avx2Kernel {
         __m128i a0, b0, w0, a1, b1, w1;
         gather8(q, n, r0, r1, stride, a0, b0, w0);
         gather8(q + 8 * n, n, r0, r1, stride, a1, b1, w1);
-        const __m256i a = join(a0, a1), b = join(b0, b1), wf = join(w0, w1);
-        const __m256i fx = _mm256_and_si256(wf, lo8), fy = _mm256_srli_epi16(wf, 8);
-        const __m256i wx0 = _mm256_sub_epi16(k128, fx), wy0 = _mm256_sub_epi16(k128, fy);
-        const __m256i h0 = _mm256_add_epi16(_mm256_mullo_epi16(_mm256_and_si256(a, lo8), wx0),
-                                            _mm256_mullo_epi16(_mm256_srli_epi16(a, 8), fx));
-        const __m256i h1 = _mm256_add_epi16(_mm256_mullo_epi16(_mm256_and_si256(b, lo8), wx0),
-                                            _mm256_mullo_epi16(_mm256_srli_epi16(b, 8), fx));
-        acc_lo = _mm256_add_epi32(acc_lo,
-                                  _mm256_madd_epi16(_mm256_unpacklo_epi16(h0, h1), _mm256_unpacklo_epi16(wy0, fy)));
-        acc_hi = _mm256_add_epi32(acc_hi,
-                                  _mm256_madd_epi16(_mm256_unpackhi_epi16(h0, h1), _mm256_unpackhi_epi16(wy0, fy)));
+        accumulate(join(a0, a1), join(b0, b1), join(w0, w1), acc_lo, acc_hi);
       }
       const __m256i lo = _mm256_srli_epi32(_mm256_add_epi32(acc_lo, round), 2 * remap_frac_bits + L);
       const __m256i hi = _mm256_srli_epi32(_mm256_add_epi32(acc_hi, round), 2 * remap_frac_bits + L);
@@ -205,6 +156,17 @@ struct Avx2Kernel {
   }
 };
 
+struct Avx2PackedKernel {
+  static bool vectors_ok(const PackedRemapTableView& t, std::uint32_t p, std::uint32_t end,
+                         std::uint32_t omax) noexcept {
+    return avx2_ops::packed_vectors_ok(t, p, end, omax);
+  }
+  static void group(const std::uint32_t* o, const std::uint16_t* w, int l, std::uint8_t mask,
+                    const std::uint8_t* r0, const std::uint8_t* r1, std::uint8_t* px) noexcept {
+    avx2_ops::packed_group(o, w, l, mask, r0, r1, px);
+  }
+};
+
 struct Avx2 {
   static constexpr Target target = Target::avx2;
   static bool row(const RemapTableView& t, const ImageView<const std::uint8_t>& raw, std::uint8_t* dst,
@@ -212,7 +174,7 @@ struct Avx2 {
     return remap_row_runs<Avx2Kernel>(t, raw, dst, k);
   }
   static bool packed_row(const PackedRemapTableView& t, const std::uint8_t* raw, std::uint8_t* dst, int k) noexcept {
-    return avx2_ops::packed_row(t, raw, dst, k);
+    return remap_packed_row<Avx2PackedKernel>(t, raw, dst, k);
   }
 };
 

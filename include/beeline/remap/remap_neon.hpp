@@ -128,75 +128,41 @@ inline bool packed_vectors_ok(const PackedRemapTableView& t, std::uint32_t p, st
   return !any(bad);
 }
 
-// Row k of packed table t (checked vectors): per group, per tap vector, the
-// lanes' byte pairs at their offsets, then the arithmetic of block().
-inline bool packed_row(const PackedRemapTableView& t, const std::uint8_t* raw, std::uint8_t* dst, int k) {
-  if (t.raw_width < 2 || t.raw_height < 2) return false;
-  const std::uint64_t omax = t.max_offset();
-  if (omax > 0x7FFFFFFFu) return false;
-  std::uint32_t p = t.row_start[k];
-  const std::uint32_t end = t.row_start[k + 1];
-  if (end < p || end > t.row_start[t.height]) return false;
-  if (!packed_vectors_ok(t, p, end, static_cast<std::uint32_t>(omax))) return false;
-  const std::uint8_t* const r0 = raw;
-  const std::uint8_t* const r1 = raw + t.raw_stride;
-  const int groups = t.groups_per_row();
-  const int npx = remap_packed_group_pixels(t.width);
+// A group of 2^l packed tap vectors (checked) into its 8 pixels: per tap
+// vector, the lanes' byte pairs at their offsets, then the arithmetic of
+// block(); unmapped lanes (mask bit clear) are zeroed.
+inline void packed_group(const std::uint32_t* o, const std::uint16_t* w, int l, std::uint8_t mask,
+                         const std::uint8_t* r0, const std::uint8_t* r1, std::uint8_t* px) {
   const uint8x8_t one8 = vdup_n_u8(static_cast<std::uint8_t>(remap_one));
-  const uint8x8_t bits = vcreate_u8(0x8040201008040201ull);
-  const std::uint8_t* codes = t.group_log2 + static_cast<std::ptrdiff_t>(k) * groups;
-  const std::uint8_t* masks = t.group_mask + static_cast<std::ptrdiff_t>(k) * groups;
-  for (int g = 0; g < groups; ++g) {
-    const int c0 = remap_packed_group_column(g, t.width);
-    const std::uint8_t l = codes[g];
-    uint8x8_t px = vdup_n_u8(0);
-    if (l != remap_packed_empty) {
-      if (l > remap_packed_max_log2) return false;
-      const std::uint32_t nv = 1u << l;
-      if (nv > end - p) return false;
-      const std::uint32_t* o = t.offset + static_cast<std::size_t>(p) * remap_packed_lanes;
-      const std::uint16_t* w = t.weight + static_cast<std::size_t>(p) * remap_packed_lanes;
-      uint32x4_t s_lo = vdupq_n_u32(0), s_hi = vdupq_n_u32(0);
-      for (std::uint32_t i = 0; i < nv; ++i, o += remap_packed_lanes, w += remap_packed_lanes) {
-        uint16x8_t a = vdupq_n_u16(0), b = vdupq_n_u16(0);
-        gather<0>(r0, r1, o[0], a, b);
-        gather<1>(r0, r1, o[1], a, b);
-        gather<2>(r0, r1, o[2], a, b);
-        gather<3>(r0, r1, o[3], a, b);
-        gather<4>(r0, r1, o[4], a, b);
-        gather<5>(r0, r1, o[5], a, b);
-        gather<6>(r0, r1, o[6], a, b);
-        gather<7>(r0, r1, o[7], a, b);
-        const uint16x8_t wf = vld1q_u16(w);
-        const uint8x16x2_t pp = vuzpq_u8(vreinterpretq_u8_u16(a), vreinterpretq_u8_u16(b));
-        const uint8x8_t fx = vmovn_u16(wf);
-        const uint8x8_t fy = vshrn_n_u16(wf, 8);
-        const uint8x8_t wx0 = vsub_u8(one8, fx);
-        const uint16x8_t h0 = vmlal_u8(vmull_u8(vget_low_u8(pp.val[0]), wx0), vget_low_u8(pp.val[1]), fx);
-        const uint16x8_t h1 = vmlal_u8(vmull_u8(vget_high_u8(pp.val[0]), wx0), vget_high_u8(pp.val[1]), fx);
-        const uint16x8_t wy0 = vsubl_u8(one8, fy);
-        const uint16x8_t wy1 = vmovl_u8(fy);
-        s_lo = vmlal_u16(vmlal_u16(s_lo, vget_low_u16(h0), vget_low_u16(wy0)), vget_low_u16(h1), vget_low_u16(wy1));
-        s_hi = vmlal_u16(vmlal_u16(s_hi, vget_high_u16(h0), vget_high_u16(wy0)), vget_high_u16(h1),
-                         vget_high_u16(wy1));
-      }
-      p += nv;
-      const int32x4_t shift = vdupq_n_s32(-(2 * remap_frac_bits + l));
-      const uint32x4_t round = vdupq_n_u32(1u << (2 * remap_frac_bits - 1 + l));
-      const uint16x8_t v16 = vcombine_u16(vmovn_u32(vshlq_u32(vaddq_u32(s_lo, round), shift)),
-                                          vmovn_u32(vshlq_u32(vaddq_u32(s_hi, round), shift)));
-      const uint8x8_t mapped = vtst_u8(vdup_n_u8(masks[g]), bits);
-      px = vand_u8(vmovn_u16(v16), mapped);  // each <= 255
-    }
-    if (npx == remap_packed_lanes) {
-      vst1_u8(dst + c0, px);
-    } else {
-      std::uint8_t tmp[8];
-      vst1_u8(tmp, px);
-      std::memcpy(dst + c0, tmp, static_cast<std::size_t>(npx));
-    }
+  uint32x4_t s_lo = vdupq_n_u32(0), s_hi = vdupq_n_u32(0);
+  for (std::uint32_t i = 0, nv = 1u << l; i < nv; ++i, o += remap_packed_lanes, w += remap_packed_lanes) {
+    uint16x8_t a = vdupq_n_u16(0), b = vdupq_n_u16(0);
+    gather<0>(r0, r1, o[0], a, b);
+    gather<1>(r0, r1, o[1], a, b);
+    gather<2>(r0, r1, o[2], a, b);
+    gather<3>(r0, r1, o[3], a, b);
+    gather<4>(r0, r1, o[4], a, b);
+    gather<5>(r0, r1, o[5], a, b);
+    gather<6>(r0, r1, o[6], a, b);
+    gather<7>(r0, r1, o[7], a, b);
+    const uint16x8_t wf = vld1q_u16(w);
+    const uint8x16x2_t pp = vuzpq_u8(vreinterpretq_u8_u16(a), vreinterpretq_u8_u16(b));
+    const uint8x8_t fx = vmovn_u16(wf);
+    const uint8x8_t fy = vshrn_n_u16(wf, 8);
+    const uint8x8_t wx0 = vsub_u8(one8, fx);
+    const uint16x8_t h0 = vmlal_u8(vmull_u8(vget_low_u8(pp.val[0]), wx0), vget_low_u8(pp.val[1]), fx);
+    const uint16x8_t h1 = vmlal_u8(vmull_u8(vget_high_u8(pp.val[0]), wx0), vget_high_u8(pp.val[1]), fx);
+    const uint16x8_t wy0 = vsubl_u8(one8, fy);
+    const uint16x8_t wy1 = vmovl_u8(fy);
+    s_lo = vmlal_u16(vmlal_u16(s_lo, vget_low_u16(h0), vget_low_u16(wy0)), vget_low_u16(h1), vget_low_u16(wy1));
+    s_hi = vmlal_u16(vmlal_u16(s_hi, vget_high_u16(h0), vget_high_u16(wy0)), vget_high_u16(h1), vget_high_u16(wy1));
   }
-  return p == end;
+  const int32x4_t shift = vdupq_n_s32(-(2 * remap_frac_bits + l));
+  const uint32x4_t round = vdupq_n_u32(1u << (2 * remap_frac_bits - 1 + l));
+  const uint16x8_t v16 = vcombine_u16(vmovn_u32(vshlq_u32(vaddq_u32(s_lo, round), shift)),
+                                      vmovn_u32(vshlq_u32(vaddq_u32(s_hi, round), shift)));
+  const uint8x8_t mapped = vtst_u8(vdup_n_u8(mask), vcreate_u8(0x8040201008040201ull));
+  vst1_u8(px, vand_u8(vmovn_u16(v16), mapped));  // each <= 255
 }
 
 }  // namespace neon_ops
@@ -260,6 +226,17 @@ struct NeonKernel {
   }
 };
 
+struct NeonPackedKernel {
+  static bool vectors_ok(const PackedRemapTableView& t, std::uint32_t p, std::uint32_t end,
+                         std::uint32_t omax) noexcept {
+    return neon_ops::packed_vectors_ok(t, p, end, omax);
+  }
+  static void group(const std::uint32_t* o, const std::uint16_t* w, int l, std::uint8_t mask,
+                    const std::uint8_t* r0, const std::uint8_t* r1, std::uint8_t* px) noexcept {
+    neon_ops::packed_group(o, w, l, mask, r0, r1, px);
+  }
+};
+
 struct Neon {
   static constexpr Target target = Target::neon;
   static bool row(const RemapTableView& t, const ImageView<const std::uint8_t>& raw, std::uint8_t* dst,
@@ -267,7 +244,7 @@ struct Neon {
     return remap_row_runs<NeonKernel>(t, raw, dst, k);
   }
   static bool packed_row(const PackedRemapTableView& t, const std::uint8_t* raw, std::uint8_t* dst, int k) noexcept {
-    return neon_ops::packed_row(t, raw, dst, k);
+    return remap_packed_row<NeonPackedKernel>(t, raw, dst, k);
   }
 };
 

@@ -24,6 +24,13 @@
 // Kernels may process a last group of pixels that overlaps the one before (a
 // run of 13 pixels in groups of 8: pixels 0..7, then 5..12), writing some
 // pixels twice with the same value.
+//
+// Packed tables (packed_table.hpp) have their own walk, remap_packed_row
+// <Kernel>, under the same contract with remap_packed_rows: it checks the
+// row's span, then all its tap vectors at once with
+// Kernel::vectors_ok(t, p, end, omax) (offsets <= omax, weights <= 128),
+// then each group's code and span, and has Kernel::group(o, w, l, mask, r0,
+// r1, px) compute a group of 2^l tap vectors into its 8 pixels.
 #pragma once
 
 #include <cstddef>
@@ -32,6 +39,7 @@
 
 #include "beeline/core/fixed_point.hpp"
 #include "beeline/core/image.hpp"
+#include "beeline/remap/packed_table.hpp"
 #include "beeline/remap/table.hpp"
 
 namespace beeline {
@@ -129,6 +137,42 @@ inline bool remap_row_runs(const RemapTableView& t, const ImageView<const std::u
       p += static_cast<std::uint32_t>(need);
     }
     c = c1;
+  }
+  return p == end;
+}
+
+// Row k of packed table t into dst; see the contract above.
+template <typename Kernel>
+inline bool remap_packed_row(const PackedRemapTableView& t, const std::uint8_t* raw, std::uint8_t* dst,
+                             int k) noexcept {
+  if (t.raw_width < 2 || t.raw_height < 2) return false;
+  const std::uint64_t omax = t.max_offset();
+  if (omax > 0x7FFFFFFFu) return false;
+  std::uint32_t p = t.row_start[k];
+  const std::uint32_t end = t.row_start[k + 1];
+  if (end < p || end > t.row_start[t.height]) return false;
+  if (!Kernel::vectors_ok(t, p, end, static_cast<std::uint32_t>(omax))) return false;
+  const std::uint8_t* const r1 = raw + t.raw_stride;
+  const int groups = t.groups_per_row();
+  const int npx = remap_packed_group_pixels(t.width);
+  const std::uint8_t* codes = t.group_log2 + static_cast<std::ptrdiff_t>(k) * groups;
+  const std::uint8_t* masks = t.group_mask + static_cast<std::ptrdiff_t>(k) * groups;
+  for (int g = 0; g < groups; ++g) {
+    const std::uint8_t l = codes[g];
+    std::uint8_t px[remap_packed_lanes] = {};
+    if (l != remap_packed_empty) {
+      if (l > remap_packed_max_log2) return false;
+      const std::uint32_t nv = 1u << l;
+      if (nv > end - p) return false;
+      Kernel::group(t.offset + static_cast<std::size_t>(p) * remap_packed_lanes,
+                    t.weight + static_cast<std::size_t>(p) * remap_packed_lanes, l, masks[g], raw, r1, px);
+      p += nv;
+    }
+    std::uint8_t* out = dst + remap_packed_group_column(g, t.width);
+    if (npx == remap_packed_lanes)
+      std::memcpy(out, px, remap_packed_lanes);
+    else
+      std::memcpy(out, px, static_cast<std::size_t>(npx));
   }
   return p == end;
 }

@@ -83,6 +83,22 @@ BEELINE_REMAP_SSE2_FN void gather(const RemapTap* tap, const std::uint8_t* r0, c
   wf = _mm_insert_epi16(wf, load_u16(&tap->fx), J);
 }
 
+// One tap of 8 lanes added to their sums (lanes 0..3 in acc_lo, 4..7 in
+// acc_hi): byte pairs a = p00 | p01 << 8 (row y) and b (row y + 1), weights
+// wf = fx | fy << 8, each <= 128.
+BEELINE_REMAP_SSE2_FN void accumulate(__m128i a, __m128i b, __m128i wf, __m128i& acc_lo, __m128i& acc_hi) {
+  const __m128i lo8 = _mm_set1_epi16(0x00FF);
+  const __m128i k128 = _mm_set1_epi16(remap_one);
+  const __m128i fx = _mm_and_si128(wf, lo8), fy = _mm_srli_epi16(wf, 8);
+  const __m128i wx0 = _mm_sub_epi16(k128, fx), wy0 = _mm_sub_epi16(k128, fy);
+  const __m128i h0 =
+      _mm_add_epi16(_mm_mullo_epi16(_mm_and_si128(a, lo8), wx0), _mm_mullo_epi16(_mm_srli_epi16(a, 8), fx));
+  const __m128i h1 =
+      _mm_add_epi16(_mm_mullo_epi16(_mm_and_si128(b, lo8), wx0), _mm_mullo_epi16(_mm_srli_epi16(b, 8), fx));
+  acc_lo = _mm_add_epi32(acc_lo, _mm_madd_epi16(_mm_unpacklo_epi16(h0, h1), _mm_unpacklo_epi16(wy0, fy)));
+  acc_hi = _mm_add_epi32(acc_hi, _mm_madd_epi16(_mm_unpackhi_epi16(h0, h1), _mm_unpackhi_epi16(wy0, fy)));
+}
+
 // Packed tables (packed_table.hpp): whether tap vectors [p, end) all have
 // offsets <= omax (< 2^31) and weights <= 128.
 BEELINE_REMAP_SSE2_FN bool packed_vectors_ok(const PackedRemapTableView& t, std::uint32_t p, std::uint32_t end,
@@ -122,68 +138,31 @@ BEELINE_REMAP_SSE2_FN void packed_gather(const std::uint32_t* o, const std::uint
   b = _mm_insert_epi16(b, load_u16(r1 + o[7]), 7);
 }
 
-// Row k of packed table t (checked vectors): per group, per tap vector, the
-// lanes' byte pairs at their offsets, then the arithmetic of Sse2Kernel::run.
-BEELINE_REMAP_SSE2_FN bool packed_row(const PackedRemapTableView& t, const std::uint8_t* raw, std::uint8_t* dst,
-                                      int k) {
-  if (t.raw_width < 2 || t.raw_height < 2) return false;
-  const std::uint64_t omax = t.max_offset();
-  if (omax > 0x7FFFFFFFu) return false;
-  std::uint32_t p = t.row_start[k];
-  const std::uint32_t end = t.row_start[k + 1];
-  if (end < p || end > t.row_start[t.height]) return false;
-  if (!packed_vectors_ok(t, p, end, static_cast<std::uint32_t>(omax))) return false;
-  const std::uint8_t* const r0 = raw;
-  const std::uint8_t* const r1 = raw + t.raw_stride;
-  const int groups = t.groups_per_row();
-  const int npx = remap_packed_group_pixels(t.width);
-  const __m128i lo8 = _mm_set1_epi16(0x00FF);
-  const __m128i k128 = _mm_set1_epi16(remap_one);
+// The 8 pixels of a group from its lanes' sums (lanes 0..3 in lo, 4..7 in
+// hi): rounded and shifted as the specification does, unmapped lanes zeroed.
+BEELINE_REMAP_SSE2_FN void packed_store(__m128i lo, __m128i hi, int l, std::uint8_t mask, std::uint8_t* px) {
   const __m128i bits = _mm_setr_epi16(1, 2, 4, 8, 16, 32, 64, 128);
-  const std::uint8_t* codes = t.group_log2 + static_cast<std::ptrdiff_t>(k) * groups;
-  const std::uint8_t* masks = t.group_mask + static_cast<std::ptrdiff_t>(k) * groups;
-  for (int g = 0; g < groups; ++g) {
-    const int c0 = remap_packed_group_column(g, t.width);
-    const std::uint8_t l = codes[g];
-    __m128i px = _mm_setzero_si128();
-    if (l != remap_packed_empty) {
-      if (l > remap_packed_max_log2) return false;
-      const std::uint32_t nv = 1u << l;
-      if (nv > end - p) return false;
-      const std::uint32_t* o = t.offset + static_cast<std::size_t>(p) * remap_packed_lanes;
-      const std::uint16_t* w = t.weight + static_cast<std::size_t>(p) * remap_packed_lanes;
-      __m128i acc_lo = _mm_setzero_si128(), acc_hi = _mm_setzero_si128();
-      for (std::uint32_t i = 0; i < nv; ++i, o += remap_packed_lanes, w += remap_packed_lanes) {
-        __m128i a, b;
-        packed_gather(o, r0, r1, a, b);
-        const __m128i wf = load16(w);
-        const __m128i fx = _mm_and_si128(wf, lo8), fy = _mm_srli_epi16(wf, 8);
-        const __m128i wx0 = _mm_sub_epi16(k128, fx), wy0 = _mm_sub_epi16(k128, fy);
-        const __m128i h0 = _mm_add_epi16(_mm_mullo_epi16(_mm_and_si128(a, lo8), wx0),
-                                         _mm_mullo_epi16(_mm_srli_epi16(a, 8), fx));
-        const __m128i h1 = _mm_add_epi16(_mm_mullo_epi16(_mm_and_si128(b, lo8), wx0),
-                                         _mm_mullo_epi16(_mm_srli_epi16(b, 8), fx));
-        acc_lo = _mm_add_epi32(acc_lo, _mm_madd_epi16(_mm_unpacklo_epi16(h0, h1), _mm_unpacklo_epi16(wy0, fy)));
-        acc_hi = _mm_add_epi32(acc_hi, _mm_madd_epi16(_mm_unpackhi_epi16(h0, h1), _mm_unpackhi_epi16(wy0, fy)));
-      }
-      p += nv;
-      const __m128i round = _mm_set1_epi32(1 << (2 * remap_frac_bits - 1 + l));
-      const __m128i shift = _mm_cvtsi32_si128(2 * remap_frac_bits + l);
-      const __m128i lo = _mm_srl_epi32(_mm_add_epi32(acc_lo, round), shift);
-      const __m128i hi = _mm_srl_epi32(_mm_add_epi32(acc_hi, round), shift);
-      const __m128i mapped = _mm_cmpeq_epi16(_mm_and_si128(_mm_set1_epi16(masks[g]), bits), bits);
-      px = _mm_and_si128(_mm_packs_epi32(lo, hi), mapped);  // each <= 255
-    }
-    px = _mm_packus_epi16(px, px);
-    if (npx == remap_packed_lanes) {
-      _mm_storel_epi64(reinterpret_cast<__m128i*>(dst + c0), px);
-    } else {
-      std::uint8_t tmp[16];
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(tmp), px);
-      std::memcpy(dst + c0, tmp, static_cast<std::size_t>(npx));
-    }
+  const __m128i round = _mm_set1_epi32(1 << (2 * remap_frac_bits - 1 + l));
+  const __m128i shift = _mm_cvtsi32_si128(2 * remap_frac_bits + l);
+  lo = _mm_srl_epi32(_mm_add_epi32(lo, round), shift);
+  hi = _mm_srl_epi32(_mm_add_epi32(hi, round), shift);
+  const __m128i mapped = _mm_cmpeq_epi16(_mm_and_si128(_mm_set1_epi16(mask), bits), bits);
+  const __m128i v = _mm_and_si128(_mm_packs_epi32(lo, hi), mapped);  // each <= 255
+  _mm_storel_epi64(reinterpret_cast<__m128i*>(px), _mm_packus_epi16(v, v));
+}
+
+// A group of 2^l packed tap vectors (checked) into its 8 pixels: per tap
+// vector, the lanes' byte pairs at their offsets, then the arithmetic of
+// Sse2Kernel::run; unmapped lanes (mask bit clear) are zeroed.
+BEELINE_REMAP_SSE2_FN void packed_group(const std::uint32_t* o, const std::uint16_t* w, int l, std::uint8_t mask,
+                                        const std::uint8_t* r0, const std::uint8_t* r1, std::uint8_t* px) {
+  __m128i acc_lo = _mm_setzero_si128(), acc_hi = _mm_setzero_si128();
+  for (std::uint32_t i = 0, nv = 1u << l; i < nv; ++i, o += remap_packed_lanes, w += remap_packed_lanes) {
+    __m128i a, b;
+    packed_gather(o, r0, r1, a, b);
+    accumulate(a, b, load16(w), acc_lo, acc_hi);
   }
-  return p == end;
+  packed_store(acc_lo, acc_hi, l, mask, px);
 }
 
 }  // namespace sse2_ops
@@ -201,8 +180,6 @@ struct Sse2Kernel {
     const std::uint8_t* const r0 = f.raw;
     const std::ptrdiff_t stride = f.stride;
     const std::uint8_t* const r1 = r0 + stride;
-    const __m128i lo8 = _mm_set1_epi16(0x00FF);
-    const __m128i k128 = _mm_set1_epi16(remap_one);
     const __m128i round = _mm_set1_epi32(1 << (2 * remap_frac_bits - 1 + L));
     for (int g = 0;; g += lanes) {
       if (g > npx - lanes) g = npx - lanes;  // the last group overlaps the one before
@@ -218,14 +195,7 @@ struct Sse2Kernel {
         gather<5>(q + 5 * n, r0, r1, stride, a, b, wf);
         gather<6>(q + 6 * n, r0, r1, stride, a, b, wf);
         gather<7>(q + 7 * n, r0, r1, stride, a, b, wf);
-        const __m128i fx = _mm_and_si128(wf, lo8), fy = _mm_srli_epi16(wf, 8);
-        const __m128i wx0 = _mm_sub_epi16(k128, fx), wy0 = _mm_sub_epi16(k128, fy);
-        const __m128i h0 = _mm_add_epi16(_mm_mullo_epi16(_mm_and_si128(a, lo8), wx0),
-                                         _mm_mullo_epi16(_mm_srli_epi16(a, 8), fx));
-        const __m128i h1 = _mm_add_epi16(_mm_mullo_epi16(_mm_and_si128(b, lo8), wx0),
-                                         _mm_mullo_epi16(_mm_srli_epi16(b, 8), fx));
-        acc_lo = _mm_add_epi32(acc_lo, _mm_madd_epi16(_mm_unpacklo_epi16(h0, h1), _mm_unpacklo_epi16(wy0, fy)));
-        acc_hi = _mm_add_epi32(acc_hi, _mm_madd_epi16(_mm_unpackhi_epi16(h0, h1), _mm_unpackhi_epi16(wy0, fy)));
+        accumulate(a, b, wf, acc_lo, acc_hi);
       }
       const __m128i lo = _mm_srli_epi32(_mm_add_epi32(acc_lo, round), 2 * remap_frac_bits + L);
       const __m128i hi = _mm_srli_epi32(_mm_add_epi32(acc_hi, round), 2 * remap_frac_bits + L);
@@ -236,6 +206,17 @@ struct Sse2Kernel {
   }
 };
 
+struct Sse2PackedKernel {
+  static bool vectors_ok(const PackedRemapTableView& t, std::uint32_t p, std::uint32_t end,
+                         std::uint32_t omax) noexcept {
+    return sse2_ops::packed_vectors_ok(t, p, end, omax);
+  }
+  static void group(const std::uint32_t* o, const std::uint16_t* w, int l, std::uint8_t mask,
+                    const std::uint8_t* r0, const std::uint8_t* r1, std::uint8_t* px) noexcept {
+    sse2_ops::packed_group(o, w, l, mask, r0, r1, px);
+  }
+};
+
 struct Sse2 {
   static constexpr Target target = Target::sse2;
   static bool row(const RemapTableView& t, const ImageView<const std::uint8_t>& raw, std::uint8_t* dst,
@@ -243,7 +224,7 @@ struct Sse2 {
     return remap_row_runs<Sse2Kernel>(t, raw, dst, k);
   }
   static bool packed_row(const PackedRemapTableView& t, const std::uint8_t* raw, std::uint8_t* dst, int k) noexcept {
-    return sse2_ops::packed_row(t, raw, dst, k);
+    return remap_packed_row<Sse2PackedKernel>(t, raw, dst, k);
   }
 };
 
