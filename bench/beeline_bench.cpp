@@ -58,14 +58,19 @@ void set_bytes_counter(benchmark::State& state, const char* name, double bytes) 
 
 // ---------------------------------------------------------------- ours
 
-void remap_pair(const beeline::RemapTableView& t, std::vector<std::uint8_t>& f, std::vector<std::uint8_t>& r) {
-  beeline::Status s1 = beeline::remap(t, view_of(ref->raw_front, raw_w, raw_h), view_of(f, out_w, out_h));
-  beeline::Status s2 = beeline::remap(t, view_of(ref->raw_rear, raw_w, raw_h), view_of(r, out_w, out_h));
+// Keeps a pair's Status and images alive past the optimiser.
+void keep_pair(beeline::Status s1, beeline::Status s2, std::vector<std::uint8_t>& f, std::vector<std::uint8_t>& r) {
   benchmark::DoNotOptimize(s1);
   benchmark::DoNotOptimize(s2);
   benchmark::DoNotOptimize(f.data());
   benchmark::DoNotOptimize(r.data());
   benchmark::ClobberMemory();
+}
+
+void remap_pair(const beeline::RemapTableView& t, std::vector<std::uint8_t>& f, std::vector<std::uint8_t>& r) {
+  beeline::Status s1 = beeline::remap(t, view_of(ref->raw_front, raw_w, raw_h), view_of(f, out_w, out_h));
+  beeline::Status s2 = beeline::remap(t, view_of(ref->raw_rear, raw_w, raw_h), view_of(r, out_w, out_h));
+  keep_pair(s1, s2, f, r);
 }
 
 void BM_ours_remap_x2_multitap(benchmark::State& state) {
@@ -102,11 +107,7 @@ template <typename Backend>
 void remap_pair_with(const beeline::RemapTableView& t, std::vector<std::uint8_t>& f, std::vector<std::uint8_t>& r) {
   beeline::Status s1 = beeline::remap<Backend>(t, view_of(ref->raw_front, raw_w, raw_h), view_of(f, out_w, out_h));
   beeline::Status s2 = beeline::remap<Backend>(t, view_of(ref->raw_rear, raw_w, raw_h), view_of(r, out_w, out_h));
-  benchmark::DoNotOptimize(s1);
-  benchmark::DoNotOptimize(s2);
-  benchmark::DoNotOptimize(f.data());
-  benchmark::DoNotOptimize(r.data());
-  benchmark::ClobberMemory();
+  keep_pair(s1, s2, f, r);
 }
 
 template <typename Backend>
@@ -139,11 +140,7 @@ void remap_pair_packed(const beeline::PackedRemapTableView& t, std::vector<std::
                        std::vector<std::uint8_t>& r) {
   beeline::Status s1 = beeline::remap_packed<Backend>(t, view_of(ref->raw_front, raw_w, raw_h), view_of(f, out_w, out_h));
   beeline::Status s2 = beeline::remap_packed<Backend>(t, view_of(ref->raw_rear, raw_w, raw_h), view_of(r, out_w, out_h));
-  benchmark::DoNotOptimize(s1);
-  benchmark::DoNotOptimize(s2);
-  benchmark::DoNotOptimize(f.data());
-  benchmark::DoNotOptimize(r.data());
-  benchmark::ClobberMemory();
+  keep_pair(s1, s2, f, r);
 }
 
 template <typename Backend>

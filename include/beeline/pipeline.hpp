@@ -45,13 +45,7 @@ class Pipeline {
   Status configure(const RemapTableView& front_table, const RemapTableView& rear_table, const MatchParams& match,
                    int prefilter_shift = scharr_default_shift) noexcept {
     configured_ = false;
-    if (front_table.width != width || front_table.height != height || rear_table.width != width ||
-        rear_table.height != height)
-      return Status::table_mismatch;
-    if (Status s = validate_remap_table(front_table); s != Status::ok) return s;
-    if (Status s = validate_remap_table(rear_table); s != Status::ok) return s;
-    if (!scharr_shift_valid(prefilter_shift)) return Status::bad_parameter;
-    if (Status s = matcher_.configure(match, width, height); s != Status::ok) return s;
+    if (Status s = check_setup(front_table, rear_table, match, prefilter_shift); s != Status::ok) return s;
     front_table_ = front_table;
     rear_table_ = rear_table;
     packed_ = false;
@@ -67,13 +61,7 @@ class Pipeline {
   Status configure(const PackedRemapTableView& front_table, const PackedRemapTableView& rear_table,
                    const MatchParams& match, int prefilter_shift = scharr_default_shift) noexcept {
     configured_ = false;
-    if (front_table.width != width || front_table.height != height || rear_table.width != width ||
-        rear_table.height != height)
-      return Status::table_mismatch;
-    if (Status s = validate_packed_remap_table(front_table); s != Status::ok) return s;
-    if (Status s = validate_packed_remap_table(rear_table); s != Status::ok) return s;
-    if (!scharr_shift_valid(prefilter_shift)) return Status::bad_parameter;
-    if (Status s = matcher_.configure(match, width, height); s != Status::ok) return s;
+    if (Status s = check_setup(front_table, rear_table, match, prefilter_shift); s != Status::ok) return s;
     front_packed_ = front_table;
     rear_packed_ = rear_table;
     packed_ = true;
@@ -123,6 +111,20 @@ class Pipeline {
   ImageView<const disparity_q4> disparity() const noexcept { return disparity_.view(); }
 
  private:
+  static Status validate(const RemapTableView& t) noexcept { return validate_remap_table(t); }
+  static Status validate(const PackedRemapTableView& t) noexcept { return validate_packed_remap_table(t); }
+  // What both configure()s check, in order: sizes, tables, prefilter, matcher.
+  template <class TableView>
+  Status check_setup(const TableView& front_table, const TableView& rear_table, const MatchParams& match,
+                     int prefilter_shift) noexcept {
+    if (front_table.width != width || front_table.height != height || rear_table.width != width ||
+        rear_table.height != height)
+      return Status::table_mismatch;
+    if (Status s = validate(front_table); s != Status::ok) return s;
+    if (Status s = validate(rear_table); s != Status::ok) return s;
+    if (!scharr_shift_valid(prefilter_shift)) return Status::bad_parameter;
+    return matcher_.configure(match, width, height);
+  }
   Status remap_pair(ImageView<const std::uint8_t> front_raw, ImageView<const std::uint8_t> rear_raw) noexcept {
     Status s = packed_ ? remap_packed(front_packed_, front_raw, front_.view()) : remap(front_table_, front_raw, front_.view());
     if (s == Status::ok)

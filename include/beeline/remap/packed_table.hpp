@@ -138,22 +138,26 @@ inline std::uint8_t packed_group_log2(const std::uint8_t* code, int c0, int n) n
   return l < 0 ? remap_packed_empty : static_cast<std::uint8_t>(l);
 }
 
-}  // namespace detail
-
-// Tap vectors the packed form of table t needs (0 if t is not a valid table).
-inline std::size_t remap_packed_vectors(const RemapTableView& t) noexcept {
-  if (validate_remap_table(t) != Status::ok) return 0;
+// Tap vectors the packed form of a valid table t needs.
+inline std::size_t packed_vectors_of_valid(const RemapTableView& t) noexcept {
   const int groups = remap_packed_groups_per_row(t.width);
   const int n = remap_packed_group_pixels(t.width);
   std::size_t v = 0;
   for (int k = 0; k < t.height; ++k) {
     const std::uint8_t* code = t.pixel_code + static_cast<std::ptrdiff_t>(k) * t.width;
     for (int g = 0; g < groups; ++g) {
-      const std::uint8_t l = detail::packed_group_log2(code, remap_packed_group_column(g, t.width), n);
+      const std::uint8_t l = packed_group_log2(code, remap_packed_group_column(g, t.width), n);
       if (l != remap_packed_empty) v += std::size_t{1} << l;
     }
   }
   return v;
+}
+
+}  // namespace detail
+
+// Tap vectors the packed form of table t needs (0 if t is not a valid table).
+inline std::size_t remap_packed_vectors(const RemapTableView& t) noexcept {
+  return validate_remap_table(t) == Status::ok ? detail::packed_vectors_of_valid(t) : 0;
 }
 
 // Packs table t for raw images of stride raw_stride into m, and sets *out to
@@ -178,7 +182,7 @@ inline Status pack_remap_table(const RemapTableView& t, std::ptrdiff_t raw_strid
   if (static_cast<std::size_t>(groups) * static_cast<std::size_t>(t.height) > m.group_capacity ||
       static_cast<std::size_t>(t.height) + 1 > m.row_capacity)
     return Status::table_capacity;
-  const std::size_t need = remap_packed_vectors(t);
+  const std::size_t need = detail::packed_vectors_of_valid(t);  // t validated above
   if (need > m.vector_capacity || need > 0xFFFFFFFFu) return Status::table_capacity;
 
   std::size_t v = 0;  // tap vectors written
