@@ -331,6 +331,20 @@ BENCHMARK(BM_ours_frame_to_attitude)->Unit(benchmark::kMicrosecond);
 void BM_ours_frame_to_attitude_packed(benchmark::State& state) { frame_to_attitude(state, true); }
 BENCHMARK(BM_ours_frame_to_attitude_packed)->Unit(benchmark::kMicrosecond);
 
+#if BEELINE_X86_DISPATCH
+// The default backends' run-time dispatch (core/dispatch.hpp) held on SSE2:
+// what a plain x86-64 build ran before it dispatched, for the ratio in one run.
+void frame_to_attitude_sse2(benchmark::State& state, bool packed) {
+  bench::require(beeline::set_x86_dispatch(beeline::Target::sse2), "set_x86_dispatch");
+  frame_to_attitude(state, packed);
+  bench::require(beeline::set_x86_dispatch(beeline::Target::x86_dispatch), "set_x86_dispatch");
+}
+void BM_ours_frame_to_attitude_dispatch_sse2(benchmark::State& state) { frame_to_attitude_sse2(state, false); }
+BENCHMARK(BM_ours_frame_to_attitude_dispatch_sse2)->Unit(benchmark::kMicrosecond);
+void BM_ours_frame_to_attitude_packed_dispatch_sse2(benchmark::State& state) { frame_to_attitude_sse2(state, true); }
+BENCHMARK(BM_ours_frame_to_attitude_packed_dispatch_sse2)->Unit(benchmark::kMicrosecond);
+#endif
+
 #if BEELINE_BENCH_HAVE_OPENCV
 // ---------------------------------------------------------------- OpenCV
 
@@ -638,6 +652,9 @@ void report_setup() {
     std::vector<std::uint8_t> want(static_cast<std::size_t>(out_w) * out_h), want_r(want.size()), got(want.size()),
         got_r(want.size());
     std::printf("remap: default backend %s", beeline::to_string(beeline::remap_backend::Default::target));
+#if BEELINE_X86_DISPATCH
+    std::printf(" (running %s)", beeline::to_string(beeline::x86_dispatch_choice()));
+#endif
     for (const beeline::RemapTableView* t : {&ref->table_multi.view, &ref->table_single.view}) {
       remap_pair_with<beeline::remap_backend::Scalar>(*t, want, want_r);
       remap_pair(*t, got, got_r);

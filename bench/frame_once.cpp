@@ -13,7 +13,8 @@
 // single-tap with the argument "single"; its packed table, remap/packed_table.hpp,
 // with "packed"), scharr_u8 x2, match (bidirectional,
 // or one-way with "oneway"). Remap, Scharr and match run the build's default
-// backends, or the one named by the argument "scalar", "sse2", "avx2" or
+// backends (a plain x86-64 build's: "x86-dispatch", AVX2 where the CPU has
+// it), or the one named by the argument "scalar", "sse2", "avx2" or
 // "neon" (remap/remap.hpp, filter/scharr.hpp, stereo/sad.hpp; Scharr has no
 // AVX2 backend, "avx2" runs its SSE2 one); "remap=NAME" sets the remap's alone.
 //
@@ -87,6 +88,8 @@ int (*remap_named(const char* name, bool packed))(const beeline::RemapTableView&
   if (std::strcmp(name, "sse2") == 0) return packed ? remap_packed_with<rb::Sse2> : remap_with<rb::Sse2>;
   if (std::strcmp(name, "avx2") == 0 && __builtin_cpu_supports("avx2"))
     return packed ? remap_packed_with<rb::Avx2> : remap_with<rb::Avx2>;
+  if (std::strcmp(name, "x86-dispatch") == 0)
+    return packed ? remap_packed_with<rb::X86Dispatch> : remap_with<rb::X86Dispatch>;
 #endif
 #if BEELINE_HAVE_NEON_BACKEND
   if (std::strcmp(name, "neon") == 0) return packed ? remap_packed_with<rb::Neon> : remap_with<rb::Neon>;
@@ -111,7 +114,8 @@ int (*scharr_chosen)() = scharr_with<beeline::scharr_backend::Default>;
 int (*scharr_named(const char* name))() {
   if (std::strcmp(name, "scalar") == 0) return scharr_with<beeline::scharr_backend::Scalar>;
 #if BEELINE_HAVE_X86_BACKENDS
-  if (std::strcmp(name, "sse2") == 0 || std::strcmp(name, "avx2") == 0) return scharr_with<beeline::scharr_backend::Sse2>;
+  if (std::strcmp(name, "sse2") == 0 || std::strcmp(name, "avx2") == 0 || std::strcmp(name, "x86-dispatch") == 0)
+    return scharr_with<beeline::scharr_backend::Sse2>;
 #endif
 #if BEELINE_HAVE_NEON_BACKEND
   if (std::strcmp(name, "neon") == 0) return scharr_with<beeline::scharr_backend::Neon>;
@@ -144,7 +148,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "oneway") == 0) oneway = true;
     if (std::strcmp(argv[i], "packed") == 0) packed = true;
     if (std::strcmp(argv[i], "scalar") == 0 || std::strcmp(argv[i], "sse2") == 0 || std::strcmp(argv[i], "avx2") == 0 ||
-        std::strcmp(argv[i], "neon") == 0)
+        std::strcmp(argv[i], "neon") == 0 || std::strcmp(argv[i], "x86-dispatch") == 0)
       backend = argv[i];
     if (std::strncmp(argv[i], "only=", 5) == 0) only = argv[i] + 5;
     if (std::strncmp(argv[i], "remap=", 6) == 0) remap_name = argv[i] + 6;
@@ -163,7 +167,7 @@ int main(int argc, char** argv) {
   const bool only_ok = only == nullptr || std::strcmp(only, "remap") == 0 || std::strcmp(only, "scharr") == 0 ||
                        std::strcmp(only, "match") == 0;
   if (n < 0 || !only_ok) {
-    std::fprintf(stderr, "usage: %s N [single] [oneway] [packed] [scalar|sse2|avx2|neon] [remap=scalar|sse2|avx2|neon] [only=remap|scharr|match]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s N [single] [oneway] [packed] [scalar|sse2|avx2|neon|x86-dispatch] [remap=scalar|sse2|avx2|neon|x86-dispatch] [only=remap|scharr|match]\n", argv[0]);
     return 1;
   }
   static bench::Reference ref;
@@ -183,6 +187,9 @@ int main(int argc, char** argv) {
   } else if (std::strcmp(backend, "avx2") == 0 && __builtin_cpu_supports("avx2")) {
     match_chosen = match_with<beeline::sad_backend::Avx2>;
     bench::require(configure_with<beeline::sad_backend::Avx2>(!oneway), "configure");
+  } else if (std::strcmp(backend, "x86-dispatch") == 0) {
+    match_chosen = match_with<beeline::sad_backend::X86Dispatch>;
+    bench::require(configure_with<beeline::sad_backend::X86Dispatch>(!oneway), "configure");
 #endif
 #if BEELINE_HAVE_NEON_BACKEND
   } else if (std::strcmp(backend, "neon") == 0) {

@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "beeline/core/dispatch.hpp"
 #include "beeline/core/target.hpp"
 #include "beeline/remap/generate.hpp"
 #include "beeline/remap/packed_table.hpp"
@@ -456,6 +457,8 @@ void check_backend() {
 TEST(RemapSimd, DefaultBackendIsTheBuildTarget) {
 #if BEELINE_TARGET_AVX2
   EXPECT_EQ(rb::Default::target, beeline::Target::avx2);
+#elif BEELINE_X86_DISPATCH
+  EXPECT_EQ(rb::Default::target, beeline::Target::x86_dispatch);
 #elif BEELINE_TARGET_SSE2
   EXPECT_EQ(rb::Default::target, beeline::Target::sse2);
 #elif BEELINE_TARGET_NEON
@@ -810,6 +813,65 @@ TEST(RemapPacked, Sse2MatchesScalar) {
 TEST(RemapPacked, Avx2MatchesScalar) {
   if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
   check_packed<rb::Avx2>();
+}
+
+// The run-time dispatch over two backends that count their rows: with the
+// choice fixed only the chosen one runs, for tables and packed tables, and
+// the images equal the specification's; the automatic choice follows the CPU.
+template <typename Base, int Id>
+struct CountingBackend : Base {
+  static inline long rows = 0;
+  static bool row(const RemapTableView& t, const ImageView<const std::uint8_t>& raw, std::uint8_t* dst, int k) noexcept {
+    ++rows;
+    return Base::row(t, raw, dst, k);
+  }
+  static bool packed_row(const beeline::PackedRemapTableView& t, const std::uint8_t* raw, std::uint8_t* dst,
+                         int k) noexcept {
+    ++rows;
+    return Base::packed_row(t, raw, dst, k);
+  }
+};
+
+TEST(RemapSimd, X86DispatchRunsTheChosenBackend) {
+  using Wide = CountingBackend<rb::Avx2, 0>;
+  using Narrow = CountingBackend<rb::Sse2, 1>;
+  using Dispatch = rb::X86DispatchOf<Wide, Narrow>;
+  std::mt19937 rng(41);
+  const Case c = make_case(rng, 90, 30, 64, 48, Codes::runs, -1, 10);
+  Packed p;
+  ASSERT_EQ(pack(c, p), Status::ok);
+  std::vector<std::uint8_t> want, got;
+  ASSERT_EQ(run<rb::Scalar>(c, want), Status::ok);
+  const bool avx2 = beeline::cpu_has_avx2();
+  for (const beeline::Target t : {beeline::Target::sse2, beeline::Target::avx2, beeline::Target::x86_dispatch}) {
+    SCOPED_TRACE(beeline::to_string(t));
+    if (t == beeline::Target::avx2 && !avx2) {
+      EXPECT_EQ(beeline::set_x86_dispatch(t), Status::bad_parameter);
+      continue;
+    }
+    ASSERT_EQ(beeline::set_x86_dispatch(t), Status::ok);
+    const bool wide = t == beeline::Target::avx2 || (t == beeline::Target::x86_dispatch && avx2);
+    Wide::rows = Narrow::rows = 0;
+    ASSERT_EQ(run<Dispatch>(c, got), Status::ok);
+    EXPECT_TRUE(got == want) << "table: the images differ";
+    ASSERT_EQ(run_packed<Dispatch>(c, p.view, got), Status::ok);
+    EXPECT_TRUE(got == want) << "packed: the images differ";
+    EXPECT_EQ(wide ? Narrow::rows : Wide::rows, 0) << "the other backend ran";
+    EXPECT_EQ(wide ? Wide::rows : Narrow::rows, 2 * c.h);
+  }
+  EXPECT_EQ(beeline::set_x86_dispatch(beeline::Target::x86_dispatch), Status::ok);
+}
+
+// The default dispatch over the real backends, each choice, on the table
+// and packed suites of the SSE2 and AVX2 tests.
+TEST(RemapSimd, X86DispatchMatchesScalar) {
+  for (const beeline::Target t : {beeline::Target::sse2, beeline::Target::avx2}) {
+    if (beeline::set_x86_dispatch(t) != Status::ok) continue;  // no AVX2 here
+    SCOPED_TRACE(beeline::to_string(t));
+    check_backend<rb::X86Dispatch>();
+    check_packed<rb::X86Dispatch>();
+  }
+  beeline::set_x86_dispatch(beeline::Target::x86_dispatch);
 }
 #endif
 

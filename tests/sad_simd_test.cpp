@@ -16,6 +16,7 @@
 #include <random>
 #include <vector>
 
+#include "beeline/core/dispatch.hpp"
 #include "beeline/core/target.hpp"
 #include "beeline/stereo/sad.hpp"
 
@@ -316,6 +317,8 @@ TEST(SadSimd, DefaultBackendIsTheBuildTarget) {
   using Default = beeline::SadMatcher<max_w, max_d>::backend;
 #if BEELINE_TARGET_AVX2
   EXPECT_EQ(Default::target, beeline::Target::avx2);
+#elif BEELINE_X86_DISPATCH
+  EXPECT_EQ(Default::target, beeline::Target::x86_dispatch);
 #elif BEELINE_TARGET_SSE2
   EXPECT_EQ(Default::target, beeline::Target::sse2);
 #elif BEELINE_TARGET_NEON
@@ -402,6 +405,71 @@ TEST(SadSimd, Sse2ArgminAndFoldExact) {
 TEST(SadSimd, Avx2ArgminAndFoldExact) {
   if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
   expect_argmin_and_fold_exact<be::Avx2>();
+}
+
+// The run-time dispatch over two backends that count their calls (each
+// function's, summed): with the choice fixed, only the chosen one runs, and
+// the maps equal the scalar code's; the automatic choice follows the CPU.
+template <typename Base, int Id>
+struct CountingBackend : Base {
+  static inline long calls = 0;
+  template <typename... A> static int accumulate_absdiff(A... a) noexcept { return ++calls, Base::accumulate_absdiff(a...); }
+  template <typename... A> static int slide_absdiff(A... a) noexcept { return ++calls, Base::slide_absdiff(a...); }
+  template <typename... A> static int box_sum(A... a) noexcept { return ++calls, Base::box_sum(a...); }
+  template <typename... A> static int argmin(A... a) noexcept { return ++calls, Base::argmin(a...); }
+  template <typename... A> static int fold(A... a) noexcept { return ++calls, Base::fold(a...); }
+  template <typename... A> static int fold_first(A... a) noexcept { return ++calls, Base::fold_first(a...); }
+  template <typename... A> static int decide_front(A... a) noexcept { return ++calls, Base::decide_front(a...); }
+  template <typename... A> static int decide_rear(A... a) noexcept { return ++calls, Base::decide_rear(a...); }
+  template <typename... A> static int check(A... a) noexcept { return ++calls, Base::check(a...); }
+};
+
+TEST(SadSimd, X86DispatchRunsTheChosenBackend) {
+  using Wide = CountingBackend<be::Avx2, 0>;
+  using Narrow = CountingBackend<be::Sse2, 1>;
+  using Dispatch = be::X86DispatchOf<Wide, Narrow>;
+  static auto scalar = std::make_unique<beeline::SadMatcher<max_w, max_d, be::Scalar>>();
+  static auto dispatch = std::make_unique<beeline::SadMatcher<max_w, max_d, Dispatch>>();
+  std::mt19937 rng(31);
+  // Every hook: the bidirectional check, and texture for the texture column sums.
+  MatchParams mp;
+  mp.num_disparities = 16;
+  mp.texture_threshold = 100;
+  const Pair pair = make_pair(rng, 70, 60, 12, Kind::noisy_shift);
+  const auto want = run(*scalar, pair, mp);
+  const bool avx2 = beeline::cpu_has_avx2();
+  const beeline::Target choices[] = {beeline::Target::sse2, beeline::Target::avx2, beeline::Target::x86_dispatch};
+  for (const beeline::Target t : choices) {
+    SCOPED_TRACE(beeline::to_string(t));
+    if (t == beeline::Target::avx2 && !avx2) {
+      EXPECT_EQ(beeline::set_x86_dispatch(t), Status::bad_parameter);
+      EXPECT_EQ(beeline::x86_dispatch_choice(), beeline::Target::sse2) << "a refused choice must change nothing";
+      continue;
+    }
+    ASSERT_EQ(beeline::set_x86_dispatch(t), Status::ok);
+    const beeline::Target ran = t == beeline::Target::x86_dispatch ? (avx2 ? beeline::Target::avx2 : beeline::Target::sse2) : t;
+    EXPECT_EQ(beeline::x86_dispatch_choice(), ran);
+    Wide::calls = Narrow::calls = 0;
+    EXPECT_TRUE(run(*dispatch, pair, mp) == want) << "the maps differ";
+    EXPECT_EQ(ran == beeline::Target::avx2 ? Narrow::calls : Wide::calls, 0) << "the other backend ran";
+    // At least the column sums, box sums, argmin, decisions and fold of every row.
+    EXPECT_GE(ran == beeline::Target::avx2 ? Wide::calls : Narrow::calls, 60 * 5);
+  }
+  EXPECT_EQ(beeline::set_x86_dispatch(beeline::Target::neon), Status::bad_parameter);
+  EXPECT_EQ(beeline::set_x86_dispatch(beeline::Target::scalar), Status::bad_parameter);
+  EXPECT_EQ(beeline::set_x86_dispatch(beeline::Target::x86_dispatch), Status::ok);
+}
+
+// The default dispatch over the real backends, each choice, on the whole
+// case list of the SSE2 and AVX2 tests' first part.
+TEST(SadSimd, X86DispatchMatchesScalar) {
+  for (const beeline::Target t : {beeline::Target::sse2, beeline::Target::avx2}) {
+    if (beeline::set_x86_dispatch(t) != Status::ok) continue;  // no AVX2 here
+    SCOPED_TRACE(beeline::to_string(t));
+    std::mt19937 rng(7);
+    expect_same_as_scalar<be::X86Dispatch>(windows_by_widths(rng), rng);
+  }
+  beeline::set_x86_dispatch(beeline::Target::x86_dispatch);
 }
 #endif
 

@@ -13,6 +13,13 @@
 //   BEELINE_FORCE_SCALAR                       the scalar specification code, or
 //   BEELINE_TARGET=BEELINE_TARGET_ID_<NAME>    any target the compiler can emit.
 //
+// One run-time choice, on desktop x86 only: when the compiler's target is
+// plain SSE2 (no -mavx2) and BEELINE_TARGET was not set by hand, the default
+// backends of the remap and the SAD matcher, the two kernels with an AVX2
+// backend, are the run-time dispatch (core/dispatch.hpp), which runs AVX2 on a
+// CPU that has it and SSE2 otherwise, bit for bit the same results:
+// BEELINE_X86_DISPATCH is 1 there. Define BEELINE_NO_X86_DISPATCH for plain SSE2.
+//
 // Independent of the switch, on x86 with g++ or clang every x86 backend is
 // compiled (through function target attributes, without -mavx2), so that the
 // tests can run each backend the machine supports against the scalar code:
@@ -54,6 +61,7 @@
 #undef BEELINE_TARGET
 #define BEELINE_TARGET BEELINE_TARGET_ID_SCALAR
 #elif !defined(BEELINE_TARGET)
+#define BEELINE_TARGET_FROM_COMPILER 1
 #if defined(__AVX2__)
 #define BEELINE_TARGET BEELINE_TARGET_ID_AVX2
 #elif defined(__SSE2__) || defined(_M_X64)
@@ -76,6 +84,13 @@
 #if !(BEELINE_TARGET_SCALAR || BEELINE_TARGET_SSE2 || BEELINE_TARGET_AVX2 || BEELINE_TARGET_NEON || BEELINE_TARGET_DSP)
 #error "BEELINE_TARGET must be one of the BEELINE_TARGET_ID_* values"
 #endif
+#if BEELINE_TARGET_SSE2 && BEELINE_HAVE_X86_BACKENDS && defined(BEELINE_TARGET_FROM_COMPILER) && \
+    !defined(BEELINE_NO_X86_DISPATCH)
+#define BEELINE_X86_DISPATCH 1
+#else
+#define BEELINE_X86_DISPATCH 0
+#endif
+
 #if (BEELINE_TARGET_SSE2 || BEELINE_TARGET_AVX2) && !BEELINE_HAVE_X86_BACKENDS
 #error "BEELINE_TARGET: the x86 backends need an x86 target and g++ or clang"
 #endif
@@ -85,7 +100,8 @@
 
 namespace beeline {
 
-enum class Target : unsigned char { scalar, sse2, avx2, neon, dsp };
+// x86_dispatch is no build target: it names the run-time dispatch backends.
+enum class Target : unsigned char { scalar, sse2, avx2, neon, dsp, x86_dispatch };
 
 // The target this translation unit was built for.
 constexpr Target build_target = static_cast<Target>(BEELINE_TARGET);
@@ -97,6 +113,7 @@ constexpr const char* to_string(Target t) noexcept {
     case Target::avx2: return "avx2";
     case Target::neon: return "neon";
     case Target::dsp: return "dsp";
+    case Target::x86_dispatch: return "x86-dispatch";
   }
   return "?";
 }

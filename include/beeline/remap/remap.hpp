@@ -20,7 +20,9 @@
 // defaulting to the build's target (core/target.hpp): SSE2
 // (remap/remap_sse2.hpp), AVX2 (remap/remap_avx2.hpp), NEON
 // (remap/remap_neon.hpp), the Cortex-M DSP extension (remap/remap_dsp.hpp),
-// or Scalar; remap<remap_backend::Scalar>(...) runs the specification alone.
+// or Scalar; a plain x86-64 build defaults to X86Dispatch
+// (remap/remap_dispatch.hpp), AVX2 or SSE2 as the CPU allows.
+// remap<remap_backend::Scalar>(...) runs the specification alone.
 #pragma once
 
 #include <cstddef>
@@ -31,6 +33,7 @@
 #include "beeline/core/status.hpp"
 #include "beeline/core/target.hpp"
 #include "beeline/remap/remap_avx2.hpp"
+#include "beeline/remap/remap_dispatch.hpp"
 #include "beeline/remap/remap_dsp.hpp"
 #include "beeline/remap/remap_neon.hpp"
 #include "beeline/remap/remap_sse2.hpp"
@@ -61,6 +64,8 @@ struct Scalar {
 // The build's backend.
 #if BEELINE_TARGET_AVX2
 using Default = Avx2;
+#elif BEELINE_X86_DISPATCH
+using Default = X86Dispatch;  // AVX2 or SSE2, chosen at run time
 #elif BEELINE_TARGET_SSE2
 using Default = Sse2;
 #elif BEELINE_TARGET_NEON

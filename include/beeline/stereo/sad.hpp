@@ -15,8 +15,9 @@
 // backend is a template parameter, defaulting to the build's target
 // (core/target.hpp): SSE2
 // (stereo/sad_sse2.hpp), AVX2 (stereo/sad_avx2.hpp), NEON (stereo/sad_neon.hpp),
-// the Cortex-M DSP extension (stereo/sad_dsp.hpp), or Scalar; so
-// SadMatcher<W, D, sad_backend::Scalar> and SadMatcher<W, D, sad_backend::Avx2>
+// the Cortex-M DSP extension (stereo/sad_dsp.hpp), or Scalar; a plain
+// x86-64 build defaults to X86Dispatch (stereo/sad_dispatch.hpp), AVX2 or
+// SSE2 as the CPU allows. So SadMatcher<W, D, sad_backend::Scalar> and SadMatcher<W, D, sad_backend::Avx2>
 // are distinct types that one program can hold side by side.
 //
 // Convention (geometry.md): the front pixel at (column c, row k) matches the
@@ -39,6 +40,7 @@
 #include "beeline/core/status.hpp"
 #include "beeline/core/target.hpp"
 #include "beeline/stereo/sad_avx2.hpp"
+#include "beeline/stereo/sad_dispatch.hpp"
 #include "beeline/stereo/sad_dsp.hpp"
 #include "beeline/stereo/sad_neon.hpp"
 #include "beeline/stereo/sad_scalar.hpp"
@@ -121,6 +123,8 @@ namespace sad_backend {
 // The build's backend.
 #if BEELINE_TARGET_AVX2
 using Default = Avx2;
+#elif BEELINE_X86_DISPATCH
+using Default = X86Dispatch;  // AVX2 or SSE2, chosen at run time
 #elif BEELINE_TARGET_SSE2
 using Default = Sse2;
 #elif BEELINE_TARGET_NEON

@@ -1,0 +1,65 @@
+// The SAD matcher's run-time dispatch backend (desktop x86, core/dispatch.hpp):
+// every per-row call goes to the AVX2 backend (stereo/sad_avx2.hpp) where the
+// CPU has AVX2, else to SSE2 (stereo/sad_sse2.hpp). Both are bit-exact with
+// the scalar specification, so the choice changes the speed only. The
+// default backend of a plain x86-64 build (BEELINE_X86_DISPATCH).
+#pragma once
+
+#include "beeline/core/dispatch.hpp"
+#include "beeline/stereo/sad_avx2.hpp"
+#include "beeline/stereo/sad_sse2.hpp"
+
+#if BEELINE_HAVE_X86_BACKENDS
+
+namespace beeline {
+namespace sad_backend {
+
+// Over any two backends, so that a test can tell which one ran.
+template <typename Avx2Backend, typename Sse2Backend>
+struct X86DispatchOf {
+  static constexpr Target target = Target::x86_dispatch;
+  // Each forwards its arguments, as sad.hpp passes them, to the chosen backend.
+  template <typename... A>
+  static int accumulate_absdiff(A... a) noexcept {
+    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::accumulate_absdiff(a...) : Sse2Backend::accumulate_absdiff(a...);
+  }
+  template <typename... A>
+  static int slide_absdiff(A... a) noexcept {
+    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::slide_absdiff(a...) : Sse2Backend::slide_absdiff(a...);
+  }
+  template <typename... A>
+  static int box_sum(A... a) noexcept {
+    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::box_sum(a...) : Sse2Backend::box_sum(a...);
+  }
+  template <typename... A>
+  static int argmin(A... a) noexcept {
+    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::argmin(a...) : Sse2Backend::argmin(a...);
+  }
+  template <typename... A>
+  static int fold(A... a) noexcept {
+    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::fold(a...) : Sse2Backend::fold(a...);
+  }
+  template <typename... A>
+  static int fold_first(A... a) noexcept {
+    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::fold_first(a...) : Sse2Backend::fold_first(a...);
+  }
+  template <typename... A>
+  static int decide_front(A... a) noexcept {
+    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::decide_front(a...) : Sse2Backend::decide_front(a...);
+  }
+  template <typename... A>
+  static int decide_rear(A... a) noexcept {
+    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::decide_rear(a...) : Sse2Backend::decide_rear(a...);
+  }
+  template <typename... A>
+  static int check(A... a) noexcept {
+    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::check(a...) : Sse2Backend::check(a...);
+  }
+};
+
+using X86Dispatch = X86DispatchOf<Avx2, Sse2>;
+
+}  // namespace sad_backend
+}  // namespace beeline
+
+#endif  // BEELINE_HAVE_X86_BACKENDS
