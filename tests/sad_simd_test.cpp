@@ -233,6 +233,95 @@ void expect_box_sums_exact() {
 
 // Backend::argmin and Backend::fold alone, on arbitrary state (not only the
 // states the matcher makes), against plain per-column code written from
+// The ring's form of the fold (SadMatcher::rear_minimum_from_ring) on planes
+// of exactly n columns each, against the minimum with the lowest d on ties
+// and its neighbours at d + 1 and d - 1 (cost_none past the ends; minus is
+// only read for d > 0): every dmax 0..63.
+template <typename Backend>
+void expect_rear_fold_exact(std::mt19937& rng, int n, bool ties) {
+  std::uniform_int_distribution<int> any(0, 65535), few(0, 4);
+  const std::uint16_t tie_values[5] = {0, 1, 2, 32768, 65535};
+  constexpr std::uint16_t guard16 = 0xBEEF, none = 0xFFFF;
+  constexpr std::uint8_t guard8 = 0xA5;
+  const auto un = static_cast<std::size_t>(n);
+  for (int dmax = 0; dmax < 64; ++dmax) {
+    std::vector<std::unique_ptr<std::uint16_t[]>> planes;
+    std::vector<const std::uint16_t*> ptr;
+    for (int d = 0; d <= dmax; ++d) {
+      planes.emplace_back(new std::uint16_t[un + (un == 0)]);  // exactly n columns, for ASan
+      for (std::size_t k = 0; k < un; ++k)
+        planes.back()[k] = ties ? tie_values[few(rng)] : static_cast<std::uint16_t>(any(rng));
+      ptr.push_back(planes.back().get());
+    }
+    std::vector<std::uint16_t> best(un + 1, guard16), plus(un + 1, guard16), minus(un + 1, guard16);
+    std::vector<std::uint8_t> bd(un + 1, guard8);
+    const int c = Backend::rear_fold(ptr.data(), dmax, best.data(), plus.data(), minus.data(), bd.data(), 0, n);
+    ASSERT_GE(c, 0);
+    ASSERT_LE(c, n);
+    if (Backend::target != beeline::Target::scalar) {
+      ASSERT_GT(c, n - 16) << "n " << n;
+    }
+    for (std::size_t k = 0; k <= un; ++k) {
+      if (static_cast<int>(k) >= c) {
+        ASSERT_TRUE(best[k] == guard16 && plus[k] == guard16 && minus[k] == guard16 && bd[k] == guard8)
+            << "rear_fold wrote column " << k << " past " << c;
+        continue;
+      }
+      int want = 0;
+      for (int d = 1; d <= dmax; ++d)
+        if (ptr[static_cast<std::size_t>(d)][k] < ptr[static_cast<std::size_t>(want)][k]) want = d;
+      const auto uw = static_cast<std::size_t>(want);
+      ASSERT_EQ(bd[k], want) << "rear_fold, n " << n << " dmax " << dmax << " column " << k;
+      ASSERT_EQ(best[k], ptr[uw][k]) << "rear_fold, n " << n << " dmax " << dmax << " column " << k;
+      ASSERT_EQ(plus[k], want < dmax ? ptr[uw + 1][k] : none) << "rear_fold, n " << n << " dmax " << dmax << " column " << k;
+      if (want > 0) {
+        ASSERT_EQ(minus[k], ptr[uw - 1][k]) << "rear_fold, n " << n << " dmax " << dmax << " column " << k;
+      }
+    }
+  }
+}
+
+// The fold of one plane, d = count - 1, into random state (the backends
+// that keep the rear rows' running minima).
+template <typename Backend>
+void expect_fold_exact(std::mt19937& rng, int n, int count, bool ties) {
+  std::uniform_int_distribution<int> any(0, 65535), few(0, 4), bit(0, 1), dist(0, 63);
+  const std::uint16_t tie_values[5] = {0, 1, 2, 32768, 65535};
+  auto cost = [&](bool t) { return t ? tie_values[few(rng)] : static_cast<std::uint16_t>(any(rng)); };
+  const auto un = static_cast<std::size_t>(n);
+  const int d = std::min(count - 1, 62);
+  std::vector<std::uint16_t> x(un + 1), best(un + 1), plus(un + 1), minus(un + 1), prev(un + 1);
+  std::vector<std::uint8_t> bd(un + 1), need(un + 1);
+  for (std::size_t k = 0; k <= un; ++k) {
+    x[k] = cost(ties), best[k] = cost(ties), plus[k] = cost(ties), minus[k] = cost(ties), prev[k] = cost(ties);
+    bd[k] = static_cast<std::uint8_t>(dist(rng)), need[k] = static_cast<std::uint8_t>(bit(rng));
+  }
+  auto best2 = best, plus2 = plus, minus2 = minus, prev2 = prev;
+  auto bd2 = bd, need2 = need;
+  const int cf = Backend::fold(x.data(), best2.data(), plus2.data(), minus2.data(), prev2.data(), bd2.data(),
+                               need2.data(), d, 0, n);
+  ASSERT_GE(cf, 0);
+  ASSERT_LE(cf, n);
+  if (Backend::target != beeline::Target::scalar) {
+    ASSERT_GT(cf, n - 16) << "n " << n;
+  }
+  for (std::size_t k = 0; k <= un; ++k) {
+    if (static_cast<int>(k) < cf) {
+      const bool lower = x[k] <= best[k];
+      ASSERT_EQ(minus2[k], need[k] != 0 ? x[k] : minus[k]) << "fold, n " << n << " column " << k;
+      ASSERT_EQ(plus2[k], lower ? prev[k] : plus[k]) << "fold, n " << n << " column " << k;
+      ASSERT_EQ(best2[k], lower ? x[k] : best[k]) << "fold, n " << n << " column " << k;
+      ASSERT_EQ(bd2[k], lower ? d : bd[k]) << "fold, n " << n << " column " << k;
+      ASSERT_EQ(need2[k], lower ? 1 : 0) << "fold, n " << n << " column " << k;
+      ASSERT_EQ(prev2[k], x[k]) << "fold, n " << n << " column " << k;
+    } else {
+      ASSERT_TRUE(best2[k] == best[k] && plus2[k] == plus[k] && minus2[k] == minus[k] && prev2[k] == prev[k] &&
+                  bd2[k] == bd[k] && need2[k] == need[k])
+          << "fold wrote column " << k << " past " << cf;
+    }
+  }
+}
+
 // sad.hpp's description: the lowest cost and the lowest d on ties; the fold's
 // minus taken where the flag is set, and a new minimum at x <= best. Costs
 // drawn from a few values (ties everywhere) or the whole 16-bit range, every
@@ -278,38 +367,10 @@ void expect_argmin_and_fold_exact() {
         ASSERT_EQ(best_cost[uk], planes[static_cast<std::size_t>(want_d)][uk]) << "n " << n << " column " << k;
       }
 
-      // The fold of one plane, d = count - 1, into random state.
-      const int d = std::min(count - 1, 62);
-      std::vector<std::uint16_t> x(un + 1), best(un + 1), plus(un + 1), minus(un + 1), prev(un + 1);
-      std::vector<std::uint8_t> bd(un + 1), need(un + 1);
-      for (std::size_t k = 0; k <= un; ++k) {
-        x[k] = cost(ties), best[k] = cost(ties), plus[k] = cost(ties), minus[k] = cost(ties), prev[k] = cost(ties);
-        bd[k] = static_cast<std::uint8_t>(dist(rng)), need[k] = static_cast<std::uint8_t>(bit(rng));
-      }
-      auto best2 = best, plus2 = plus, minus2 = minus, prev2 = prev;
-      auto bd2 = bd, need2 = need;
-      const int cf = Backend::fold(x.data(), best2.data(), plus2.data(), minus2.data(), prev2.data(), bd2.data(),
-                                   need2.data(), d, 0, n);
-      ASSERT_GE(cf, 0);
-      ASSERT_LE(cf, n);
-      if (Backend::target != beeline::Target::scalar) {
-        ASSERT_GT(cf, n - 16) << "n " << n;
-      }
-      for (std::size_t k = 0; k <= un; ++k) {
-        if (static_cast<int>(k) < cf) {
-          const bool lower = x[k] <= best[k];
-          ASSERT_EQ(minus2[k], need[k] != 0 ? x[k] : minus[k]) << "fold, n " << n << " column " << k;
-          ASSERT_EQ(plus2[k], lower ? prev[k] : plus[k]) << "fold, n " << n << " column " << k;
-          ASSERT_EQ(best2[k], lower ? x[k] : best[k]) << "fold, n " << n << " column " << k;
-          ASSERT_EQ(bd2[k], lower ? d : bd[k]) << "fold, n " << n << " column " << k;
-          ASSERT_EQ(need2[k], lower ? 1 : 0) << "fold, n " << n << " column " << k;
-          ASSERT_EQ(prev2[k], x[k]) << "fold, n " << n << " column " << k;
-        } else {
-          ASSERT_TRUE(best2[k] == best[k] && plus2[k] == plus[k] && minus2[k] == minus[k] && prev2[k] == prev[k] &&
-                      bd2[k] == bd[k] && need2[k] == need[k])
-              << "fold wrote column " << k << " past " << cf;
-        }
-      }
+      if constexpr (Backend::rear_cost_ring)
+        expect_rear_fold_exact<Backend>(rng, n, ties);
+      else
+        expect_fold_exact<Backend>(rng, n, count, ties);
     }
 }
 
@@ -336,6 +397,10 @@ TEST(SadSimd, DefaultBackendIsTheBuildTarget) {
 // The scalar backend against itself through a second instance: the test
 // harness is deterministic (a sanity check of the comparison).
 TEST(SadSimd, ScalarIsDeterministic) { check_backend<be::Scalar>(); }
+
+// The reverse minimum from the ring of cost planes against the fold into
+// the rear rows, both scalar: the two layouts give the same maps.
+TEST(SadSimd, CostRingMatchesFold) { check_backend<be::ScalarCostRing>(); }
 
 #if BEELINE_TARGET_DSP && BEELINE_HAVE_DSP_BACKEND
 // The Cortex-M DSP backend (SIMD32: uqsub8, uadd16, usub16, sel): run on
@@ -417,8 +482,7 @@ struct CountingBackend : Base {
   template <typename... A> static int slide_absdiff(A... a) noexcept { return ++calls, Base::slide_absdiff(a...); }
   template <typename... A> static int box_sum(A... a) noexcept { return ++calls, Base::box_sum(a...); }
   template <typename... A> static int argmin(A... a) noexcept { return ++calls, Base::argmin(a...); }
-  template <typename... A> static int fold(A... a) noexcept { return ++calls, Base::fold(a...); }
-  template <typename... A> static int fold_first(A... a) noexcept { return ++calls, Base::fold_first(a...); }
+  template <typename... A> static int rear_fold(A... a) noexcept { return ++calls, Base::rear_fold(a...); }
   template <typename... A> static int decide_front(A... a) noexcept { return ++calls, Base::decide_front(a...); }
   template <typename... A> static int decide_rear(A... a) noexcept { return ++calls, Base::decide_rear(a...); }
   template <typename... A> static int check(A... a) noexcept { return ++calls, Base::check(a...); }

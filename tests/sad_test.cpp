@@ -422,12 +422,21 @@ TEST(SadMatcher, HonoursStrides) {
     }
 }
 
-TEST(SadMatcher, WorkingMemoryIsAsStated) {
-  using Reference = beeline::SadMatcher<200, 16>;
-  EXPECT_EQ(Reference::working_bytes, 52600u);
+template <typename Matcher>
+void expect_working_bytes(std::size_t stated) {
+  EXPECT_EQ(Matcher::working_bytes, stated);
   // The object is its working memory plus a few words of configuration.
-  EXPECT_GE(sizeof(Reference), Reference::working_bytes);
-  EXPECT_LE(sizeof(Reference), Reference::working_bytes + 128);
+  EXPECT_GE(sizeof(Matcher), Matcher::working_bytes);
+  EXPECT_LE(sizeof(Matcher), Matcher::working_bytes + 128);
+}
+
+// sad.hpp's figures at the reference configuration: 16 W D + 7 W with the
+// fold, 2 W D (D + 2) + 14 W with the ring of cost planes.
+TEST(SadMatcher, WorkingMemoryIsAsStated) {
+  expect_working_bytes<beeline::SadMatcher<200, 16, beeline::sad_backend::Scalar>>(52600u);
+  expect_working_bytes<beeline::SadMatcher<200, 16, beeline::sad_backend::ScalarCostRing>>(118000u);
+  using Default = beeline::SadMatcher<200, 16>;
+  expect_working_bytes<Default>(Default::cost_ring ? 118000u : 52600u);
 }
 
 }  // namespace

@@ -143,7 +143,10 @@ using Default = Scalar;
 // minimum of the D rear rows in flight (10 bytes per column and row), their
 // reverse disparities (D x W, 16-bit), the texture sums (2 W) and the front
 // minimum (3 W): working_bytes = 16 W D + 7 W. Reference configuration
-// (W = 200, D = 16): 52,600 bytes. Place the object in static memory.
+// (W = 200, D = 16): 52,600 bytes. The SSE2, AVX2 and NEON backends
+// keep the last D front rows' cost planes instead of the rear rows' running
+// minima, fewer instructions for more memory: 2 W D (D + 2) + 14 W, 118,000
+// bytes at the reference configuration. Place the object in static memory.
 // Layouts are d-major (one contiguous row of columns per disparity), so that
 // every step vectorises across columns.
 template <int MaxWidth, int MaxDisparities, typename Backend = sad_backend::Default>
@@ -157,8 +160,19 @@ class SadMatcher {
   static constexpr int max_width = MaxWidth;
   static constexpr int max_disparities = MaxDisparities;
   using backend = Backend;
+  // How the reverse minimum is kept: folded into each rear row as the front
+  // rows arrive, or read from a ring of the last D front rows' cost planes.
+  static constexpr bool cost_ring = Backend::rear_cost_ring;
+
+ private:
+  static constexpr std::size_t cost_rows = cost_ring ? MaxDisparities : 1;
+  static constexpr std::size_t fold_rows = cost_ring ? 1 : MaxDisparities;
+
+ public:
   static constexpr std::size_t working_bytes =
-      16 * static_cast<std::size_t>(MaxWidth) * MaxDisparities + 7 * static_cast<std::size_t>(MaxWidth);
+      cost_ring ? 2 * static_cast<std::size_t>(MaxWidth) * MaxDisparities * (MaxDisparities + 2) +
+                      14 * static_cast<std::size_t>(MaxWidth)
+                : 16 * static_cast<std::size_t>(MaxWidth) * MaxDisparities + 7 * static_cast<std::size_t>(MaxWidth);
 
   // Checks the parameters for images of width x height; match() then
   // accepts only images of that size.
@@ -208,10 +222,14 @@ class SadMatcher {
       // Disparities whose rear window stays inside the image: k + r + d <= h - 1.
       const int nd = (h - r - k) < n ? (h - r - k) : n;
       update_column_sums(front, rear, k, nd);
-      aggregate_row(cost_, nd);
-      decide_front_row(cost_, nd, disparity.row(k));
+      std::uint16_t* cost = cost_row(k);
+      aggregate_row(cost, nd);
+      decide_front_row(cost, nd, disparity.row(k));
       if (params_.lr_check) {
-        fold_into_rear_rows(k, nd);
+        if constexpr (cost_ring)
+          rear_minimum_from_ring(k);
+        else
+          fold_into_rear_rows(cost, k, nd);
         decide_rear_row(k);
         // Front row kk needs rear rows up to kk + n - 1, all decided by now.
         for (; next_check <= k - (n - 1); ++next_check) check_row(disparity.row(next_check), next_check);
@@ -229,6 +247,12 @@ class SadMatcher {
   std::size_t slot(int k) const noexcept {
     return static_cast<std::size_t>(k % params_.num_disparities) * w();
   }
+  // Front row k's cost planes: the one row, or the ring's slot k % n.
+  std::uint16_t* cost_row(int k) noexcept {
+    return cost_ring ? cost_ + slot(k) * static_cast<std::size_t>(params_.num_disparities) : cost_;
+  }
+  // Rear row k's running minimum: slot k % n of the fold's, or the one row.
+  std::size_t rear_slot(int k) const noexcept { return cost_ring ? 0 : slot(k); }
   std::int16_t* rear_row(int k) noexcept { return rear_ring_ + slot(k); }
   void fill_row(disparity_q4* out, disparity_q4 v) const noexcept {
     for (int c = 0; c < width_; ++c) out[c] = v;
@@ -384,14 +408,14 @@ class SadMatcher {
   // ties: later contributions have lower d, so <= replaces), the cost at
   // d + 1 seen just before it, and the cost at d - 1 that arrives just after.
   // Rear rows past h - 1 - r (d >= nd) are never decided and get nothing.
-  void fold_into_rear_rows(int k, int nd) noexcept {
+  void fold_into_rear_rows(const std::uint16_t* cost, int k, int nd) noexcept {
     const int wi = width_;
     const int n = params_.num_disparities;
     const int r = params_.window / 2;
     for (int d = 0; d < nd; ++d) {
       const int kr = k + d;
       const int dmax = (kr - r) < (n - 1) ? (kr - r) : (n - 1);
-      const std::uint16_t* v = plane(cost_, d);
+      const std::uint16_t* v = cost + static_cast<std::size_t>(d) * w();
       const std::size_t s0 = slot(kr);
       std::uint16_t* best = rear_best_ + s0;
       std::uint16_t* plus = rear_plus_ + s0;
@@ -419,6 +443,39 @@ class SadMatcher {
     }
   }
 
+  // The same minimum from the ring of the last n front rows' cost planes
+  // (Backend::rear_cost_ring): rear row k takes d = dmax .. 0 from front
+  // rows k - dmax .. k in turn, as the fold receives them, but a column at a
+  // time, so that the running state stays in registers.
+  void rear_minimum_from_ring(int k) noexcept {
+    const int wi = width_;
+    const int n = params_.num_disparities;
+    const int r = params_.window / 2;
+    const int dmax = (k - r) < (n - 1) ? (k - r) : (n - 1);
+    const std::uint16_t* planes[64];
+    for (int d = 0; d <= dmax; ++d) planes[d] = cost_row(k - d) + static_cast<std::size_t>(d) * w();
+    std::uint16_t* best = rear_best_;
+    std::uint16_t* plus = rear_plus_;
+    std::uint16_t* minus = rear_minus_;
+    std::uint8_t* bd = rear_d_;
+    for (int c = Backend::rear_fold(planes, dmax, best, plus, minus, bd, 0, wi); c < wi; ++c) {
+      std::uint16_t b = planes[dmax][c], p = sad_detail::cost_none, m = sad_detail::cost_none, prev = b;
+      std::uint8_t bdc = static_cast<std::uint8_t>(dmax);
+      bool need = true;
+      for (int d = dmax - 1; d >= 0; --d) {
+        const std::uint16_t x = planes[d][c];
+        m = need ? x : m;
+        const bool lower = x <= b;
+        p = lower ? prev : p;
+        b = lower ? x : b;
+        bdc = lower ? static_cast<std::uint8_t>(d) : bdc;
+        need = lower;
+        prev = x;
+      }
+      best[c] = b, plus[c] = p, minus[c] = m, bd[c] = bdc;
+    }
+  }
+
   // Rear row k is complete once front row k has contributed d = 0.
   void decide_rear_row(int k) noexcept {
     const int wi = width_;
@@ -426,7 +483,7 @@ class SadMatcher {
     const int r = params_.rows() / 2;
     const int rc = params_.cols() / 2;  // border columns
     const int dmax = (k - r) < (n - 1) ? (k - r) : (n - 1);
-    const std::size_t s0 = slot(k);
+    const std::size_t s0 = rear_slot(k);
     std::int16_t* out = rear_row(k);
     const int c_start = Backend::decide_rear(dmax, n, rc, wi, rear_d_ + s0, rear_minus_ + s0, rear_best_ + s0,
                                              rear_plus_ + s0, out, 0);
@@ -491,14 +548,16 @@ class SadMatcher {
   int height_ = 0;
   bool configured_ = false;
   std::uint16_t vsum_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
-  std::uint16_t cost_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
-  // Running reverse minimum of the rear rows in flight, slot k % n each.
-  std::uint16_t rear_best_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
-  std::uint16_t rear_plus_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
-  std::uint16_t rear_minus_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
-  std::uint16_t rear_prev_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
-  std::uint8_t rear_d_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
-  std::uint8_t rear_need_minus_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
+  // The current front row's cost planes, or the ring of the last n rows'.
+  std::uint16_t cost_[static_cast<std::size_t>(MaxWidth) * MaxDisparities * cost_rows] = {};
+  // Running reverse minimum of the rear rows in flight, slot k % n each
+  // (the ring: of one rear row; prev and need are the fold's alone).
+  std::uint16_t rear_best_[static_cast<std::size_t>(MaxWidth) * fold_rows] = {};
+  std::uint16_t rear_plus_[static_cast<std::size_t>(MaxWidth) * fold_rows] = {};
+  std::uint16_t rear_minus_[static_cast<std::size_t>(MaxWidth) * fold_rows] = {};
+  std::uint16_t rear_prev_[cost_ring ? 1 : static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
+  std::uint8_t rear_d_[static_cast<std::size_t>(MaxWidth) * fold_rows] = {};
+  std::uint8_t rear_need_minus_[cost_ring ? 1 : static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
   std::int16_t rear_ring_[static_cast<std::size_t>(MaxWidth) * MaxDisparities] = {};
   std::uint16_t tex_col_[MaxWidth] = {};
   std::uint16_t tex_row_[MaxWidth] = {};

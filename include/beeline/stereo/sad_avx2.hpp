@@ -79,6 +79,7 @@ BEELINE_AVX2_FN int box_sum_taps(const std::uint16_t* in, std::uint16_t* out, in
 
 struct Avx2 {
   static constexpr Target target = Target::avx2;
+  static constexpr bool rear_cost_ring = true;  // rear_fold, not fold
 
   BEELINE_AVX2_FN static int accumulate_absdiff(const std::uint8_t* a, const std::uint8_t* b, std::uint16_t* v, int c,
                                                 int n) {
@@ -146,38 +147,37 @@ struct Avx2 {
     return Sse2::argmin(planes, count, best_cost, best_d, c, n);
   }
 
-  BEELINE_AVX2_FN static int fold(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus,
-                                  std::uint16_t* minus, std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need, int d,
-                                  int c, int n) {
+  // As Sse2::rear_fold, 16 columns a step.
+  BEELINE_AVX2_FN static int rear_fold(const std::uint16_t* const* planes, int dmax, std::uint16_t* best,
+                                       std::uint16_t* plus, std::uint16_t* minus, std::uint8_t* bd, int c, int n) {
     using namespace avx2_ops;
-    const __m128i zero = _mm_setzero_si128();
-    const __m128i one = _mm_set1_epi8(1);
-    const __m128i dv = _mm_set1_epi8(static_cast<char>(d));
+    const __m256i none = _mm256_set1_epi16(-1);  // sad_detail::cost_none, 0xFFFF
+    const __m256i one = _mm256_set1_epi16(1);
+    const __m256i top = _mm256_set1_epi16(static_cast<short>(dmax));
     for (; c + 16 <= n; c += 16) {
-      const __m256i x0 = load32(x + c);
-      const __m256i b0 = load32(best + c);
-      const __m128i no_need =
-          _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(need + c)), zero);
-      store32(minus + c, _mm256_blendv_epi8(x0, load32(minus + c), _mm256_cvtepi8_epi16(no_need)));
-      const __m256i m0 = _mm256_min_epu16(x0, b0);
-      const __m256i lower = _mm256_cmpeq_epi16(m0, x0);  // x <= best
-      store32(plus + c, _mm256_blendv_epi8(load32(plus + c), load32(prev + c), lower));
-      store32(best + c, m0);
-      const __m128i lower8 = narrow_mask(lower);
-      __m128i* bdp = reinterpret_cast<__m128i*>(bd + c);
-      _mm_storeu_si128(bdp, _mm_blendv_epi8(_mm_loadu_si128(bdp), dv, lower8));
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(need + c), _mm_and_si128(lower8, one));
-      store32(prev + c, x0);
+      __m256i b = load32(planes[dmax] + c), p = none, m = none, prev = b, need = none, dv = top, bdv = top;
+      for (int d = dmax - 1; d >= 0; --d) {
+        const __m256i x = load32(planes[d] + c);
+        dv = _mm256_sub_epi16(dv, one);
+        m = _mm256_blendv_epi8(m, x, need);
+        const __m256i nb = _mm256_min_epu16(x, b);
+        const __m256i lower = _mm256_cmpeq_epi16(nb, x);  // x <= b
+        p = _mm256_blendv_epi8(p, prev, lower);
+        b = nb;
+        bdv = _mm256_blendv_epi8(bdv, dv, lower);
+        need = lower;
+        prev = x;
+      }
+      store32(best + c, b);
+      store32(plus + c, p);
+      store32(minus + c, m);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(bd + c),
+                       _mm_packus_epi16(_mm256_castsi256_si128(bdv), _mm256_extracti128_si256(bdv, 1)));
     }
-    return Sse2::fold(x, best, plus, minus, prev, bd, need, d, c, n);
+    return Sse2::rear_fold(planes, dmax, best, plus, minus, bd, c, n);
   }
 
-  // The first contribution, the decisions and the check: the SSE2 code (VEX-encoded here).
-  BEELINE_AVX2_FN static int fold_first(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus,
-                                        std::uint16_t* minus, std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need,
-                                        int d, int c, int n) {
-    return Sse2::fold_first(x, best, plus, minus, prev, bd, need, d, c, n);
-  }
+  // The decisions and the check: the SSE2 code (VEX-encoded here).
   BEELINE_AVX2_FN static int decide_front(const std::uint16_t* const* planes, int nd, int n, int r, int w,
                                           const std::uint8_t* best_d, const std::uint16_t* best_cost,
                                           const std::uint16_t* tex, int tex_threshold, disparity_q4* out, int c) {

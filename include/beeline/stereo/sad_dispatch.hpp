@@ -17,7 +17,9 @@ namespace sad_backend {
 // Over any two backends, so that a test can tell which one ran.
 template <typename Avx2Backend, typename Sse2Backend>
 struct X86DispatchOf {
+  static_assert(Avx2Backend::rear_cost_ring == Sse2Backend::rear_cost_ring, "one matcher layout for both");
   static constexpr Target target = Target::x86_dispatch;
+  static constexpr bool rear_cost_ring = Sse2Backend::rear_cost_ring;
   // Each forwards its arguments, as sad.hpp passes them, to the chosen backend.
   template <typename... A>
   static int accumulate_absdiff(A... a) noexcept {
@@ -36,20 +38,16 @@ struct X86DispatchOf {
     return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::argmin(a...) : Sse2Backend::argmin(a...);
   }
   template <typename... A>
-  static int fold(A... a) noexcept {
-    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::fold(a...) : Sse2Backend::fold(a...);
-  }
-  template <typename... A>
-  static int fold_first(A... a) noexcept {
-    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::fold_first(a...) : Sse2Backend::fold_first(a...);
-  }
-  template <typename... A>
   static int decide_front(A... a) noexcept {
     return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::decide_front(a...) : Sse2Backend::decide_front(a...);
   }
   template <typename... A>
   static int decide_rear(A... a) noexcept {
     return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::decide_rear(a...) : Sse2Backend::decide_rear(a...);
+  }
+  template <typename... A>
+  static int rear_fold(A... a) noexcept {
+    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::rear_fold(a...) : Sse2Backend::rear_fold(a...);
   }
   template <typename... A>
   static int check(A... a) noexcept {

@@ -30,7 +30,6 @@ namespace sad_backend {
 namespace neon_ops {
 
 inline uint16x8_t u16(int v) { return vdupq_n_u16(static_cast<std::uint16_t>(v)); }
-inline uint16x8_t widen_mask(uint8x8_t m) { return vreinterpretq_u16_s16(vmovl_s8(vreinterpret_s8_u8(m))); }
 
 // v += |a - b| - |a_out - b_out| on 16 then 8 columns (HasOut false: v += |a - b|).
 // Const128: rows b and b_out are the constant 128 (the texture measure).
@@ -200,22 +199,34 @@ inline uint16x8_t border_columns(int c, int r, int w) {
   return vorrq_u16(vcltq_u16(idx, u16(r)), vcgtq_u16(idx, u16(w - 1 - r)));
 }
 
-// One step of fold on 8 columns: see SadMatcher::fold_into_rear_rows.
-inline uint16x8_t fold8(uint16x8_t x, uint16x8_t need_mask, std::uint16_t* best, std::uint16_t* plus,
-                        std::uint16_t* minus, std::uint16_t* prev) {
-  const uint16x8_t b = vld1q_u16(best);
-  vst1q_u16(minus, vbslq_u16(need_mask, x, vld1q_u16(minus)));
-  const uint16x8_t lower = vcleq_u16(x, b);
-  vst1q_u16(plus, vbslq_u16(lower, vld1q_u16(prev), vld1q_u16(plus)));
-  vst1q_u16(best, vminq_u16(x, b));  // x <= best ? x : best
-  vst1q_u16(prev, x);
-  return lower;
-}
+// The fold's running state of 8 columns (SadMatcher::rear_minimum_from_ring),
+// from the first contribution x at d = dmax.
+struct RearState {
+  uint16x8_t b, p, m, prev, need, bdv;
+  RearState(uint16x8_t x, uint16x8_t none, uint16x8_t dmax) : b(x), p(none), m(none), prev(x), need(none), bdv(dmax) {}
+  // The contribution x at disparity dv.
+  void step(uint16x8_t x, uint16x8_t dv) {
+    m = vbslq_u16(need, x, m);
+    const uint16x8_t lower = vcleq_u16(x, b);
+    b = vminq_u16(x, b);
+    p = vbslq_u16(lower, prev, p);
+    bdv = vbslq_u16(lower, dv, bdv);
+    need = lower;
+    prev = x;
+  }
+  void store(std::uint16_t* best, std::uint16_t* plus, std::uint16_t* minus, std::uint8_t* bd) const {
+    vst1q_u16(best, b);
+    vst1q_u16(plus, p);
+    vst1q_u16(minus, m);
+    vst1_u8(bd, vmovn_u16(bdv));
+  }
+};
 
 }  // namespace neon_ops
 
 struct Neon {
   static constexpr Target target = Target::neon;
+  static constexpr bool rear_cost_ring = true;  // rear_fold, not fold
 
   // v[c] += |a[c] - b[c]| (b null: 128).
   static int accumulate_absdiff(const std::uint8_t* a, const std::uint8_t* b, std::uint16_t* v, int c, int n) {
@@ -283,63 +294,39 @@ struct Neon {
     return c;
   }
 
-  // One later contribution (disparity d, costs x) to the running reverse
-  // minimum of a rear row: see SadMatcher::fold_into_rear_rows.
-  static int fold(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus, std::uint16_t* minus,
-                  std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need, int d, int c, int n) {
+  // SadMatcher::rear_minimum_from_ring for columns c.. of a row of n: the
+  // fold's state for 8 columns (the minimum, its index, its neighbours, the
+  // previous cost, the flag) stays in registers while d goes from dmax to 0.
+  static int rear_fold(const std::uint16_t* const* planes, int dmax, std::uint16_t* best, std::uint16_t* plus,
+                       std::uint16_t* minus, std::uint8_t* bd, int c, int n) {
     using namespace neon_ops;
-    const uint8x16_t one = vdupq_n_u8(1);
-    const uint8x16_t dv = vdupq_n_u8(static_cast<std::uint8_t>(d));
+    const uint16x8_t none = u16(0xFFFF);  // sad_detail::cost_none
+    const uint16x8_t one = u16(1);
+    const uint16x8_t top = u16(dmax);
+#if defined(__aarch64__)
+    // 16 columns a step where there are 32 registers: the pointer loads and
+    // the loop's control are shared by two blocks.
     for (; c + 16 <= n; c += 16) {
-      const uint8x16_t nd = vld1q_u8(need + c);
-      const uint8x16_t need_mask = vtstq_u8(nd, nd);
-      const uint16x8_t l0 = fold8(vld1q_u16(x + c), widen_mask(vget_low_u8(need_mask)), best + c, plus + c,
-                                  minus + c, prev + c);
-      const uint16x8_t l1 = fold8(vld1q_u16(x + c + 8), widen_mask(vget_high_u8(need_mask)), best + c + 8,
-                                  plus + c + 8, minus + c + 8, prev + c + 8);
-      const uint8x16_t lower = vcombine_u8(vmovn_u16(l0), vmovn_u16(l1));
-      vst1q_u8(bd + c, vbslq_u8(lower, dv, vld1q_u8(bd + c)));
-      vst1q_u8(need + c, vandq_u8(lower, one));
+      RearState s0(vld1q_u16(planes[dmax] + c), none, top), s1(vld1q_u16(planes[dmax] + c + 8), none, top);
+      uint16x8_t dv = top;
+      for (int d = dmax - 1; d >= 0; --d) {
+        const std::uint16_t* pd = planes[d] + c;
+        dv = vsubq_u16(dv, one);
+        s0.step(vld1q_u16(pd), dv);
+        s1.step(vld1q_u16(pd + 8), dv);
+      }
+      s0.store(best + c, plus + c, minus + c, bd + c);
+      s1.store(best + c + 8, plus + c + 8, minus + c + 8, bd + c + 8);
     }
+#endif
     for (; c + 8 <= n; c += 8) {
-      const uint8x8_t nd = vld1_u8(need + c);
-      const uint16x8_t l0 = fold8(vld1q_u16(x + c), widen_mask(vtst_u8(nd, nd)), best + c, plus + c, minus + c,
-                                  prev + c);
-      const uint8x8_t lower = vmovn_u16(l0);
-      vst1_u8(bd + c, vbsl_u8(lower, vget_low_u8(dv), vld1_u8(bd + c)));
-      vst1_u8(need + c, vand_u8(lower, vget_low_u8(one)));
-    }
-    return c;
-  }
-
-  // The first contribution (disparity d, costs x) to a rear row: see
-  // SadMatcher::fold_into_rear_rows.
-  static int fold_first(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus, std::uint16_t* minus,
-                        std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need, int d, int c, int n) {
-    const uint16x8_t none = vdupq_n_u16(0xFFFF);  // sad_detail::cost_none
-    const uint8x16_t one = vdupq_n_u8(1);
-    const uint8x16_t dv = vdupq_n_u8(static_cast<std::uint8_t>(d));
-    for (; c + 16 <= n; c += 16) {
-      const uint16x8_t x0 = vld1q_u16(x + c), x1 = vld1q_u16(x + c + 8);
-      vst1q_u16(best + c, x0);
-      vst1q_u16(best + c + 8, x1);
-      vst1q_u16(prev + c, x0);
-      vst1q_u16(prev + c + 8, x1);
-      vst1q_u16(plus + c, none);
-      vst1q_u16(plus + c + 8, none);
-      vst1q_u16(minus + c, none);
-      vst1q_u16(minus + c + 8, none);
-      vst1q_u8(bd + c, dv);
-      vst1q_u8(need + c, one);
-    }
-    for (; c + 8 <= n; c += 8) {
-      const uint16x8_t x0 = vld1q_u16(x + c);
-      vst1q_u16(best + c, x0);
-      vst1q_u16(prev + c, x0);
-      vst1q_u16(plus + c, none);
-      vst1q_u16(minus + c, none);
-      vst1_u8(bd + c, vget_low_u8(dv));
-      vst1_u8(need + c, vget_low_u8(one));
+      RearState s0(vld1q_u16(planes[dmax] + c), none, top);
+      uint16x8_t dv = top;
+      for (int d = dmax - 1; d >= 0; --d) {
+        dv = vsubq_u16(dv, one);
+        s0.step(vld1q_u16(planes[d] + c), dv);
+      }
+      s0.store(best + c, plus + c, minus + c, bd + c);
     }
     return c;
   }

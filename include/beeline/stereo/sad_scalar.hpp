@@ -14,6 +14,9 @@ namespace sad_backend {
 
 struct Scalar {
   static constexpr Target target = Target::scalar;
+  // The reverse minimum: folded into the rear rows (false), or read from a
+  // ring of cost planes (true; see SadMatcher::rear_minimum_from_ring).
+  static constexpr bool rear_cost_ring = false;
   static int accumulate_absdiff(const std::uint8_t*, const std::uint8_t*, std::uint16_t*, int c, int) noexcept {
     return c;
   }
@@ -40,6 +43,16 @@ struct Scalar {
     return c;
   }
   static int check(const std::int16_t*, int, int, int, int, disparity_q4*, int c) noexcept { return c; }
+  static int rear_fold(const std::uint16_t* const*, int, std::uint16_t*, std::uint16_t*, std::uint16_t*, std::uint8_t*,
+                       int c, int) noexcept {
+    return c;
+  }
+};
+
+// The scalar code with the ring of cost planes: the specification of that
+// path, which the tests compare with the fold's.
+struct ScalarCostRing : Scalar {
+  static constexpr bool rear_cost_ring = true;
 };
 
 }  // namespace sad_backend

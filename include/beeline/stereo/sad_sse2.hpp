@@ -209,6 +209,7 @@ BEELINE_SSE2_FN int box_sum_doubling(const std::uint16_t* in, std::uint16_t* out
 
 struct Sse2 {
   static constexpr Target target = Target::sse2;
+  static constexpr bool rear_cost_ring = true;  // rear_fold, not fold
 
   // v[c] += |a[c] - b[c]| (b null: 128).
   BEELINE_SSE2_FN static int accumulate_absdiff(const std::uint8_t* a, const std::uint8_t* b, std::uint16_t* v, int c,
@@ -286,83 +287,40 @@ struct Sse2 {
     return c;
   }
 
-  // One later contribution (disparity d, costs x) to the running reverse
-  // minimum of a rear row: see SadMatcher::fold_into_rear_rows.
-  BEELINE_SSE2_FN static int fold(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus,
-                                  std::uint16_t* minus, std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need, int d,
-                                  int c, int n) {
+  // SadMatcher::rear_minimum_from_ring for columns c.. of a row of n: the
+  // fold's state for 8 columns (the minimum, its index, its neighbours, the
+  // previous cost, the flag) stays in registers while d goes from dmax to 0.
+  BEELINE_SSE2_FN static int rear_fold(const std::uint16_t* const* planes, int dmax, std::uint16_t* best,
+                                       std::uint16_t* plus, std::uint16_t* minus, std::uint8_t* bd, int c, int n) {
     using namespace sse2_ops;
-    const __m128i zero = _mm_setzero_si128();
-    const __m128i one = _mm_set1_epi8(1);
-    const __m128i dv = _mm_set1_epi8(static_cast<char>(d));
-    for (; c + 16 <= n; c += 16) {
-      const __m128i x0 = load16(x + c), x1 = load16(x + c + 8);
-      const __m128i b0 = load16(best + c), b1 = load16(best + c + 8);
-      const __m128i no_need = _mm_cmpeq_epi8(load16(need + c), zero);
-      store16(minus + c, select(_mm_unpacklo_epi8(no_need, no_need), load16(minus + c), x0));
-      store16(minus + c + 8, select(_mm_unpackhi_epi8(no_need, no_need), load16(minus + c + 8), x1));
-      // x <= best, unsigned: the saturated difference s = x - best is zero;
-      // min(x, best) = x - s.
-      const __m128i s0 = _mm_subs_epu16(x0, b0), s1 = _mm_subs_epu16(x1, b1);
-      const __m128i l0 = _mm_cmpeq_epi16(s0, zero);
-      const __m128i l1 = _mm_cmpeq_epi16(s1, zero);
-      store16(plus + c, select(l0, load16(prev + c), load16(plus + c)));
-      store16(plus + c + 8, select(l1, load16(prev + c + 8), load16(plus + c + 8)));
-      store16(best + c, _mm_sub_epi16(x0, s0));
-      store16(best + c + 8, _mm_sub_epi16(x1, s1));
-      const __m128i lower = _mm_packs_epi16(l0, l1);
-      store16(bd + c, select(lower, dv, load16(bd + c)));
-      store16(need + c, _mm_and_si128(lower, one));
-      store16(prev + c, x0);
-      store16(prev + c + 8, x1);
-    }
+    // SSE2's two-operand forms make every copy an instruction, so: costs with
+    // the sign bit flipped, so that the signed minimum (pminsw) orders them as
+    // unsigned and min(x, b) == x is x <= b; selects as b ^ ((a ^ b) & mask);
+    // and the index as e = dmax - d, which grows with each step, so that a
+    // new minimum's is the maximum of e & mask and the previous one.
+    const __m128i sign = _mm_set1_epi16(static_cast<short>(0x8000));
+    const __m128i none = _mm_set1_epi16(0x7FFF);  // sad_detail::cost_none, 0xFFFF, flipped
+    const __m128i one = _mm_set1_epi16(1);
+    const __m128i top = _mm_set1_epi16(static_cast<short>(dmax));
     for (; c + 8 <= n; c += 8) {
-      const __m128i x0 = load16(x + c);
-      const __m128i b0 = load16(best + c);
-      const __m128i no_need = _mm_cmpeq_epi8(load8(need + c), zero);
-      store16(minus + c, select(_mm_unpacklo_epi8(no_need, no_need), load16(minus + c), x0));
-      const __m128i s0 = _mm_subs_epu16(x0, b0);
-      const __m128i l0 = _mm_cmpeq_epi16(s0, zero);
-      store16(plus + c, select(l0, load16(prev + c), load16(plus + c)));
-      store16(best + c, _mm_sub_epi16(x0, s0));
-      const __m128i lower = _mm_packs_epi16(l0, zero);
-      store8(bd + c, select(lower, dv, load8(bd + c)));
-      store8(need + c, _mm_and_si128(lower, one));
-      store16(prev + c, x0);
-    }
-    return c;
-  }
-
-  // The first contribution (disparity d, costs x) to a rear row: see
-  // SadMatcher::fold_into_rear_rows.
-  BEELINE_SSE2_FN static int fold_first(const std::uint16_t* x, std::uint16_t* best, std::uint16_t* plus,
-                                        std::uint16_t* minus, std::uint16_t* prev, std::uint8_t* bd, std::uint8_t* need,
-                                        int d, int c, int n) {
-    using namespace sse2_ops;
-    const __m128i none = _mm_set1_epi16(-1);  // sad_detail::cost_none, 0xFFFF
-    const __m128i one = _mm_set1_epi8(1);
-    const __m128i dv = _mm_set1_epi8(static_cast<char>(d));
-    for (; c + 16 <= n; c += 16) {
-      const __m128i x0 = load16(x + c), x1 = load16(x + c + 8);
-      store16(best + c, x0);
-      store16(best + c + 8, x1);
-      store16(prev + c, x0);
-      store16(prev + c + 8, x1);
-      store16(plus + c, none);
-      store16(plus + c + 8, none);
-      store16(minus + c, none);
-      store16(minus + c + 8, none);
-      store16(bd + c, dv);
-      store16(need + c, one);
-    }
-    for (; c + 8 <= n; c += 8) {
-      const __m128i x0 = load16(x + c);
-      store16(best + c, x0);
-      store16(prev + c, x0);
-      store16(plus + c, none);
-      store16(minus + c, none);
-      store8(bd + c, dv);
-      store8(need + c, one);
+      __m128i b = _mm_xor_si128(load16(planes[dmax] + c), sign);
+      __m128i p = none, m = none, prev = b, need = _mm_set1_epi16(-1);
+      __m128i e = _mm_setzero_si128(), be = e;
+      for (int d = dmax - 1; d >= 0; --d) {
+        const __m128i x = _mm_xor_si128(load16(planes[d] + c), sign);
+        e = _mm_add_epi16(e, one);
+        m = _mm_xor_si128(m, _mm_and_si128(_mm_xor_si128(x, m), need));
+        b = _mm_min_epi16(x, b);
+        const __m128i lower = _mm_cmpeq_epi16(b, x);
+        p = _mm_xor_si128(p, _mm_and_si128(_mm_xor_si128(prev, p), lower));
+        be = _mm_max_epi16(be, _mm_and_si128(e, lower));
+        need = lower;
+        prev = x;
+      }
+      store16(best + c, _mm_xor_si128(b, sign));
+      store16(plus + c, _mm_xor_si128(p, sign));
+      store16(minus + c, _mm_xor_si128(m, sign));
+      store8(bd + c, _mm_packus_epi16(_mm_sub_epi16(top, be), _mm_setzero_si128()));
     }
     return c;
   }
