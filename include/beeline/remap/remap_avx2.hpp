@@ -161,19 +161,24 @@ struct Avx2PackedKernel {
                          std::uint32_t omax) noexcept {
     return avx2_ops::packed_vectors_ok(t, p, end, omax);
   }
-  static void group(const std::uint32_t* o, const std::uint16_t* w, int l, std::uint8_t mask,
-                    const std::uint8_t* r0, const std::uint8_t* r1, std::uint8_t* px) noexcept {
+  BEELINE_REMAP_AVX2_FN static void group(const std::uint32_t* o, const std::uint16_t* w, int l, std::uint8_t mask,
+                                          const std::uint8_t* r0, const std::uint8_t* r1, std::uint8_t* px) noexcept {
     avx2_ops::packed_group(o, w, l, mask, r0, r1, px);
   }
 };
 
 struct Avx2 {
   static constexpr Target target = Target::avx2;
-  static bool row(const RemapTableView& t, const ImageView<const std::uint8_t>& raw, std::uint8_t* dst,
-                  int k) noexcept {
+  // Both compiled for AVX2 with everything they call inlined (flatten), so
+  // that the shared walks, compiled for AVX2 here, take the kernels into
+  // their loops.
+  __attribute__((target("avx2"), flatten)) static bool row(const RemapTableView& t,
+                                                          const ImageView<const std::uint8_t>& raw, std::uint8_t* dst,
+                                                          int k) noexcept {
     return remap_row_runs<Avx2Kernel>(t, raw, dst, k);
   }
-  static bool packed_row(const PackedRemapTableView& t, const std::uint8_t* raw, std::uint8_t* dst, int k) noexcept {
+  __attribute__((target("avx2"), flatten)) static bool packed_row(const PackedRemapTableView& t, const std::uint8_t* raw,
+                                               std::uint8_t* dst, int k) noexcept {
     return remap_packed_row<Avx2PackedKernel>(t, raw, dst, k);
   }
 };
