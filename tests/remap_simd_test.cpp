@@ -821,7 +821,8 @@ TEST(RemapPacked, Avx2MatchesScalar) {
 template <typename Base, int Id>
 struct CountingBackend : Base {
   static inline long rows = 0;
-  static bool row(const RemapTableView& t, const ImageView<const std::uint8_t>& raw, std::uint8_t* dst, int k) noexcept {
+  static bool row(const RemapTableView& t, const ImageView<const std::uint8_t>& raw, std::uint8_t* dst,
+                  int k) noexcept {
     ++rows;
     return Base::row(t, raw, dst, k);
   }

@@ -273,7 +273,8 @@ void expect_rear_fold_exact(std::mt19937& rng, int n, bool ties) {
       const auto uw = static_cast<std::size_t>(want);
       ASSERT_EQ(bd[k], want) << "rear_fold, n " << n << " dmax " << dmax << " column " << k;
       ASSERT_EQ(best[k], ptr[uw][k]) << "rear_fold, n " << n << " dmax " << dmax << " column " << k;
-      ASSERT_EQ(plus[k], want < dmax ? ptr[uw + 1][k] : none) << "rear_fold, n " << n << " dmax " << dmax << " column " << k;
+      ASSERT_EQ(plus[k], want < dmax ? ptr[uw + 1][k] : none)
+          << "rear_fold, n " << n << " dmax " << dmax << " column " << k;
       if (want > 0) {
         ASSERT_EQ(minus[k], ptr[uw - 1][k]) << "rear_fold, n " << n << " dmax " << dmax << " column " << k;
       }
@@ -478,7 +479,9 @@ TEST(SadSimd, Avx2ArgminAndFoldExact) {
 template <typename Base, int Id>
 struct CountingBackend : Base {
   static inline long calls = 0;
-  template <typename... A> static int accumulate_absdiff(A... a) noexcept { return ++calls, Base::accumulate_absdiff(a...); }
+  template <typename... A> static int accumulate_absdiff(A... a) noexcept {
+    return ++calls, Base::accumulate_absdiff(a...);
+  }
   template <typename... A> static int slide_absdiff(A... a) noexcept { return ++calls, Base::slide_absdiff(a...); }
   template <typename... A> static int box_sum(A... a) noexcept { return ++calls, Base::box_sum(a...); }
   template <typename... A> static int argmin(A... a) noexcept { return ++calls, Base::argmin(a...); }
@@ -511,7 +514,8 @@ TEST(SadSimd, X86DispatchRunsTheChosenBackend) {
       continue;
     }
     ASSERT_EQ(beeline::set_x86_dispatch(t), Status::ok);
-    const beeline::Target ran = t == beeline::Target::x86_dispatch ? (avx2 ? beeline::Target::avx2 : beeline::Target::sse2) : t;
+    const beeline::Target automatic = avx2 ? beeline::Target::avx2 : beeline::Target::sse2;
+    const beeline::Target ran = t == beeline::Target::x86_dispatch ? automatic : t;
     EXPECT_EQ(beeline::x86_dispatch_choice(), ran);
     Wide::calls = Narrow::calls = 0;
     EXPECT_TRUE(run(*dispatch, pair, mp) == want) << "the maps differ";

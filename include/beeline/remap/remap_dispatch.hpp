@@ -23,7 +23,8 @@ struct X86DispatchOf {
     return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::row(t, raw, dst, k) : Sse2Backend::row(t, raw, dst, k);
   }
   static bool packed_row(const PackedRemapTableView& t, const std::uint8_t* raw, std::uint8_t* dst, int k) noexcept {
-    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::packed_row(t, raw, dst, k) : Sse2Backend::packed_row(t, raw, dst, k);
+    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::packed_row(t, raw, dst, k)
+                                                  : Sse2Backend::packed_row(t, raw, dst, k);
   }
 };
 

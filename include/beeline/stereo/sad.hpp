@@ -5,7 +5,8 @@
 // bit for bit.
 //
 // Backends. The loops that dominate (the column-sum update, the box sums, the
-// argmin across the disparity planes, the fold into the rear rows, and the
+// argmin across the disparity planes, the reverse minimum (the fold into the
+// rear rows, or its form over the ring of cost planes), and the
 // per-column decisions with their sub-pixel fit, except the uniqueness test,
 // and the bidirectional check, except lr_average)
 // each start with one call to the backend, `c = Backend::loop(..., 0, width)`,
@@ -17,8 +18,9 @@
 // (stereo/sad_sse2.hpp), AVX2 (stereo/sad_avx2.hpp), NEON (stereo/sad_neon.hpp),
 // the Cortex-M DSP extension (stereo/sad_dsp.hpp), or Scalar; a plain
 // x86-64 build defaults to X86Dispatch (stereo/sad_dispatch.hpp), AVX2 or
-// SSE2 as the CPU allows. So SadMatcher<W, D, sad_backend::Scalar> and SadMatcher<W, D, sad_backend::Avx2>
-// are distinct types that one program can hold side by side.
+// SSE2 as the CPU allows. So SadMatcher<W, D, sad_backend::Scalar> and
+// SadMatcher<W, D, sad_backend::Avx2> are distinct types that one program
+// can hold side by side.
 //
 // Convention (geometry.md): the front pixel at (column c, row k) matches the
 // rear pixel at (c, k + d), d >= 0. The cost of disparity d at front row k is
@@ -26,7 +28,10 @@
 // The reverse (rear-referenced) cost is read from the same costs along the
 // other diagonal, C_rear(k', c, d) = C(k' - d, c, d), so the bidirectional
 // check needs no second cost volume: each front cost row is folded, as it is
-// made, into a running minimum for the D rear rows it reaches.
+// made, into a running minimum for the D rear rows it reaches; or (the SIMD
+// backends, Backend::rear_cost_ring) the last D front rows' cost planes are
+// kept, and each rear row takes the same minimum from them when its last
+// contribution, front row k', is made.
 //
 // Matching along image columns (Middlebury's x axis) is the same problem on
 // transposed images; the CLI does that transposition.

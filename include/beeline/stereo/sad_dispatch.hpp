@@ -23,7 +23,8 @@ struct X86DispatchOf {
   // Each forwards its arguments, as sad.hpp passes them, to the chosen backend.
   template <typename... A>
   static int accumulate_absdiff(A... a) noexcept {
-    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::accumulate_absdiff(a...) : Sse2Backend::accumulate_absdiff(a...);
+    return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::accumulate_absdiff(a...)
+                                                  : Sse2Backend::accumulate_absdiff(a...);
   }
   template <typename... A>
   static int slide_absdiff(A... a) noexcept {
