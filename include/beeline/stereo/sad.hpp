@@ -248,7 +248,10 @@ class SadMatcher {
 
  private:
   std::size_t w() const noexcept { return static_cast<std::size_t>(width_); }
-  std::uint16_t* plane(std::uint16_t* base, int d) const noexcept { return base + static_cast<std::size_t>(d) * w(); }
+  template <typename T>  // std::uint16_t, or const
+  T* plane(T* base, int d) const noexcept {
+    return base + static_cast<std::size_t>(d) * w();
+  }
   std::size_t slot(int k) const noexcept {
     return static_cast<std::size_t>(k % params_.num_disparities) * w();
   }
@@ -420,7 +423,7 @@ class SadMatcher {
     for (int d = 0; d < nd; ++d) {
       const int kr = k + d;
       const int dmax = (kr - r) < (n - 1) ? (kr - r) : (n - 1);
-      const std::uint16_t* v = cost + static_cast<std::size_t>(d) * w();
+      const std::uint16_t* v = plane(cost, d);
       const std::size_t s0 = slot(kr);
       std::uint16_t* best = rear_best_ + s0;
       std::uint16_t* plus = rear_plus_ + s0;
@@ -458,7 +461,7 @@ class SadMatcher {
     const int r = params_.window / 2;
     const int dmax = (k - r) < (n - 1) ? (k - r) : (n - 1);
     const std::uint16_t* planes[64];
-    for (int d = 0; d <= dmax; ++d) planes[d] = cost_row(k - d) + static_cast<std::size_t>(d) * w();
+    for (int d = 0; d <= dmax; ++d) planes[d] = plane(cost_row(k - d), d);
     std::uint16_t* best = rear_best_;
     std::uint16_t* plus = rear_plus_;
     std::uint16_t* minus = rear_minus_;
