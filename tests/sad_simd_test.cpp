@@ -409,6 +409,9 @@ TEST(SadSimd, CostRingMatchesFold) { check_backend<be::ScalarCostRing>(); }
 TEST(SadSimd, DspMatchesScalar) { check_backend<be::Dsp>(); }
 TEST(SadSimd, DspBoxSumsExact) { expect_box_sums_exact<be::Dsp>(); }
 TEST(SadSimd, DspArgminAndFoldExact) { expect_argmin_and_fold_exact<be::Dsp>(); }
+// The same with the ring of cost planes (the firmware's): its rear_fold.
+TEST(SadSimd, DspCostRingMatchesScalar) { check_backend<be::DspCostRing>(); }
+TEST(SadSimd, DspCostRingArgminAndFoldExact) { expect_argmin_and_fold_exact<be::DspCostRing>(); }
 #endif
 
 #if BEELINE_HAVE_X86_BACKENDS

@@ -437,6 +437,10 @@ TEST(SadMatcher, WorkingMemoryIsAsStated) {
   expect_working_bytes<beeline::SadMatcher<200, 16, beeline::sad_backend::ScalarCostRing>>(118000u);
   using Default = beeline::SadMatcher<200, 16>;
   expect_working_bytes<Default>(Default::cost_ring ? 118000u : 52600u);
+#if BEELINE_HAVE_DSP_BACKEND
+  expect_working_bytes<beeline::SadMatcher<200, 16, beeline::sad_backend::Dsp>>(52600u);
+  expect_working_bytes<beeline::SadMatcher<200, 16, beeline::sad_backend::DspCostRing>>(118000u);
+#endif
 }
 
 }  // namespace

@@ -130,15 +130,23 @@ class Line {
 };
 
 // ---- the working memory, all static
+// The matcher's backend: on the Cortex-M the DSP extension's with the ring of
+// cost planes, 65 KB more than the default's fold at the reference size, for
+// a third fewer instructions per frame (README, Instructions per frame).
+#if BEELINE_HAVE_DSP_BACKEND && BEELINE_TARGET_DSP
+using MatcherBackend = beeline::sad_backend::DspCostRing;
+#else
+using MatcherBackend = beeline::sad_backend::Default;
+#endif
 #if BEELINE_FW_LAYOUT_PIPELINE
-using PipelineT = beeline::Pipeline<beeline::PipelineConfig<W, H, D>>;
+using PipelineT = beeline::Pipeline<beeline::PipelineConfig<W, H, D, MatcherBackend>>;
 inline PipelineT pipeline;
 #else
 // Plain arrays, not FixedImage: an object with a nonzero member (FixedImage's
 // size) is placed in .data, whose initial image would cost flash too.
 inline std::uint8_t front_g[H][W], rear_g[H][W];
 inline beeline::disparity_q4 disparity[H][W];
-inline beeline::SadMatcher<W, D> matcher;
+inline beeline::SadMatcher<W, D, MatcherBackend> matcher;
 inline std::uint8_t ring[2][3][W];  // remapped rows k - 1, k, k + 1 of each camera
 #endif
 inline beeline::FlightController<float> controller;

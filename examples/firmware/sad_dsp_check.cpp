@@ -1,5 +1,6 @@
-// The SAD matcher's DSP backend (stereo/sad_dsp.hpp) against the scalar
-// specification, on the Cortex-M itself (qemu-system-arm): random sizes
+// The SAD matcher's DSP backend (stereo/sad_dsp.hpp), in both layouts (Dsp's
+// fold, and DspCostRing's ring of cost planes, which the firmware uses),
+// against the scalar specification, on the Cortex-M itself (qemu-system-arm): random sizes
 // (widths 3 to 72, heights up to 80), every window 3 to 15, disparity ranges
 // 1 to 64, with and without the bidirectional check, texture threshold and
 // uniqueness, on random and on shifted-texture pairs. The disparity maps
@@ -19,9 +20,13 @@ constexpr int max_h = 80;
 beeline::SadMatcher<max_w, 64, beeline::sad_backend::Scalar> scalar;
 #if BEELINE_HAVE_DSP_BACKEND
 beeline::SadMatcher<max_w, 64, beeline::sad_backend::Dsp> dsp;
+// The ring's memory grows as D^2: up to 32 disparities here (158 KB; 64 would
+// take 609 KB, over the image's RAM budget), 64 in the unit suite's boards.
+constexpr int ring_max_d = 32;
+beeline::SadMatcher<max_w, ring_max_d, beeline::sad_backend::DspCostRing> dsp_ring;
 #endif
 std::uint8_t front[max_h * max_w], rear[max_h * max_w];
-beeline::disparity_q4 out_scalar[max_h * max_w], out_dsp[max_h * max_w];
+beeline::disparity_q4 out_scalar[max_h * max_w], out_dsp[max_h * max_w], out_ring[max_h * max_w];
 
 std::uint32_t state = 12345u;
 std::uint32_t next() {
@@ -85,15 +90,23 @@ int beeline_fw_main() {
         }
       std::memset(out_scalar, 0x55, sizeof out_scalar);
       std::memset(out_dsp, 0x55, sizeof out_dsp);
+      std::memset(out_ring, 0x55, sizeof out_ring);
       const beeline::ImageView<const std::uint8_t> f(front, w, h), r(rear, w, h);
       const beeline::Status s1 = scalar.configure(p, w, h);
       const beeline::Status s2 = dsp.configure(p, w, h);
       const beeline::Status m1 = s1 == beeline::Status::ok ? scalar.match(f, r, {out_scalar, w, h}) : s1;
       const beeline::Status m2 = s2 == beeline::Status::ok ? dsp.match(f, r, {out_dsp, w, h}) : s2;
+      const beeline::Status s3 = dsp_ring.configure(p, w, h);
+      const beeline::Status m3 = s3 == beeline::Status::ok ? dsp_ring.match(f, r, {out_ring, w, h}) : s3;
+      const std::size_t bytes = sizeof(beeline::disparity_q4) * static_cast<std::size_t>(w * h);
       ++cases;
-      if (m1 != m2 || std::memcmp(out_scalar, out_dsp, sizeof(beeline::disparity_q4) * static_cast<std::size_t>(w * h)) != 0) {
+      if (m1 != m2 || std::memcmp(out_scalar, out_dsp, bytes) != 0) {
         ++failures;
-        line("sad_dsp_check: mismatch at w h window disparities", w, h, window, p.num_disparities);
+        line("sad_dsp_check: Dsp mismatch at w h window disparities", w, h, window, p.num_disparities);
+      }
+      if (p.num_disparities <= ring_max_d && (m1 != m3 || std::memcmp(out_scalar, out_ring, bytes) != 0)) {
+        ++failures;
+        line("sad_dsp_check: DspCostRing mismatch at w h window disparities", w, h, window, p.num_disparities);
       }
     }
   }

@@ -22,12 +22,14 @@ namespace beeline {
 
 // The flight configuration's sizes, in the type: buffers are arrays and loops
 // have known bounds. A runtime MatchParams within these maxima is checked once,
-// in configure().
-template <int Width, int Height, int MaxDisparities>
+// in configure(). MatcherBackend is the SAD matcher's (stereo/sad.hpp): the
+// build's default, or one chosen for its memory (sad_backend::DspCostRing).
+template <int Width, int Height, int MaxDisparities, typename MatcherBackend = sad_backend::Default>
 struct PipelineConfig {
   static constexpr int width = Width;
   static constexpr int height = Height;
   static constexpr int max_disparities = MaxDisparities;
+  using matcher_backend = MatcherBackend;
 };
 
 // The chapter's Table 1: 200 x 288 remapped, disparities up to 16.
@@ -38,7 +40,7 @@ class Pipeline {
  public:
   static constexpr int width = Config::width;
   static constexpr int height = Config::height;
-  using Matcher = SadMatcher<width, Config::max_disparities>;
+  using Matcher = SadMatcher<width, Config::max_disparities, typename Config::matcher_backend>;
 
   // The tables stay the caller's (flash or a generated table's storage) and
   // must outlive the pipeline's use of them. Both must map to width x height.

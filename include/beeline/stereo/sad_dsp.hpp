@@ -94,6 +94,7 @@ inline void store_bytes2(std::uint8_t* p, std::uint32_t lanes) noexcept {
 }
 
 constexpr std::uint32_t lanes_one = 0x00010001u;
+constexpr std::uint16_t cost_none = 0xFFFF;  // sad_detail::cost_none (stereo/sad.hpp)
 
 }  // namespace dsp_ops
 
@@ -224,6 +225,54 @@ struct Dsp : Scalar {
     }
     return c;
   }
+
+  // The reverse minimum from the ring of cost planes (DspCostRing below):
+  // the lowest of planes[dmax..0][c] (the lowest d on ties: scanning down,
+  // x <= best replaces), four columns in two words kept in registers across
+  // the planes, so a plane costs a load and three instructions per word
+  // against the fold's six loads and stores. Only the minimum and its d are
+  // carried; the neighbours planes[d -+ 1][c] are read once at the end, by
+  // their index, which two lanes a word make cheaper than carrying them.
+  static int rear_fold(const std::uint16_t* const* planes, int dmax, std::uint16_t* best, std::uint16_t* plus,
+                       std::uint16_t* minus, std::uint8_t* bd, int c, int n) noexcept {
+    using namespace dsp_ops;
+    for (; c + 4 <= n; c += 4) {
+      std::uint32_t b0 = load32(planes[dmax] + c), b1 = load32(planes[dmax] + c + 2);
+      std::uint32_t dv = static_cast<std::uint32_t>(dmax) * lanes_one, d0 = dv, d1 = dv;
+      const std::uint16_t* const* pp = planes + dmax;
+      while (dv != 0) {  // d = dmax - 1 .. 0; the counter is d in both lanes
+        dv -= lanes_one;
+        const std::uint16_t* p = *--pp + c;
+        const std::uint32_t x0 = load32(p), x1 = load32(p + 2);
+        (void)__usub16(b0, x0);  // GE: x <= best
+        b0 = __sel(x0, b0);
+        d0 = __sel(dv, d0);
+        (void)__usub16(b1, x1);
+        b1 = __sel(x1, b1);
+        d1 = __sel(dv, d1);
+      }
+      store32(best + c, b0);
+      store32(best + c + 2, b1);
+      store32(bd + c, narrow(d0, d1));
+      const std::uint32_t lanes[4] = {d0 & 0xFFFFu, d0 >> 16, d1 & 0xFFFFu, d1 >> 16};
+      for (int l = 0; l < 4; ++l) {
+        const int k = static_cast<int>(lanes[l]);
+        const std::uint16_t* const* q = planes + k;
+        plus[c + l] = k < dmax ? q[1][c + l] : cost_none;
+        minus[c + l] = q[k > 0 ? -1 : 0][c + l];  // only read where k > 0
+      }
+    }
+    return c;
+  }
+};
+
+// Dsp with the ring of cost planes (SadMatcher's cost_ring): the reverse
+// minimum in registers (rear_fold above) for 2 W D (D + 2) + 14 W bytes
+// against the fold's 16 W D + 7 W (118,000 against 52,600 at the reference
+// configuration). The firmware uses it; Dsp, the default, keeps the fold,
+// whose memory stays small for wide disparity ranges.
+struct DspCostRing : Dsp {
+  static constexpr bool rear_cost_ring = true;
 };
 
 }  // namespace sad_backend
