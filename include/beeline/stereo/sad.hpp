@@ -222,6 +222,7 @@ class SadMatcher {
     for (int k = 0; k < h; ++k) {
       if (k < r || k > h - 1 - r) fill_row(disparity.row(k), disparity_border);
     }
+    fill_cost_borders();
     int next_check = r;  // the next front row awaiting its reverse check
     for (int k = r; k <= h - 1 - r; ++k) {
       // Disparities whose rear window stays inside the image: k + r + d <= h - 1.
@@ -327,12 +328,27 @@ class SadMatcher {
     if (params_.texture_threshold > 0) box_sum(tex_col_, tex_row_, r);
   }
 
-  // out[c] = sum of in[c - r .. c + r], summed directly (not as a running
-  // sum) so that columns are independent and the loop vectorises.
+  // The r border columns at each end of every cost plane (and of the
+  // texture row) are cost_none at every row: written once per match(), so
+  // that box_sum writes the interior only (per plane and row, the two short
+  // fills cost more than the sums of a narrow row's last block).
+  void fill_cost_borders() noexcept {
+    const int wi = width_;
+    const int n = params_.num_disparities;
+    const int r = params_.cols() / 2;
+    for (int k = 0; k < (cost_ring ? n : 1); ++k)
+      for (int d = 0; d < n; ++d) {
+        std::uint16_t* out = plane(cost_row(k), d);
+        for (int c = 0; c < r; ++c) out[c] = out[wi - 1 - c] = sad_detail::cost_none;
+      }
+    for (int c = 0; c < r; ++c) tex_row_[c] = tex_row_[wi - 1 - c] = sad_detail::cost_none;
+  }
+
+  // out[c] = sum of in[c - r .. c + r] for c in [r, w - r), summed directly
+  // (not as a running sum) so that columns are independent and the loop
+  // vectorises. The border columns are fill_cost_borders()'s.
   void box_sum(const std::uint16_t* in, std::uint16_t* out, int r) const noexcept {
     const int wi = width_;
-    for (int c = 0; c < r; ++c) out[c] = sad_detail::cost_none;
-    for (int c = wi - r; c < wi; ++c) out[c] = sad_detail::cost_none;
     const int n = wi - 2 * r;
     std::uint16_t* o = out + r;
     const int c0 = Backend::box_sum(in, o, 2 * r + 1, 0, n);
