@@ -39,6 +39,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "beeline/core/fixed_point.hpp"
 #include "beeline/core/image.hpp"
@@ -96,6 +97,17 @@ constexpr bool sad_window_area_valid(const MatchParams& p) noexcept {
 }
 
 namespace sad_detail {
+
+// Whether a backend is a run-time dispatch (stereo/sad_dispatch.hpp): one
+// that names its two backends, so that the matcher chooses once per match().
+template <typename B, typename = void>
+struct dispatches {
+  static constexpr bool value = false;
+};
+template <typename B>
+struct dispatches<B, std::void_t<typename B::avx2_backend, typename B::sse2_backend>> {
+  static constexpr bool value = true;
+};
 
 constexpr std::uint16_t cost_none = 0xFFFF;  // no match possible; real costs are <= 225 * 255 = 57375
 static_assert(sad_max_window_area * 255 < cost_none, "window sums must fit 16 bits");
@@ -216,38 +228,54 @@ class SadMatcher {
     if (!front.same_size(rear) || !front.same_size(disparity)) return Status::size_mismatch;
     if (!front.same_size(width_, height_)) return Status::size_mismatch;
 
-    const int h = height_;
-    const int n = params_.num_disparities;
     const int r = params_.window / 2;
-    for (int k = 0; k < h; ++k) {
-      if (k < r || k > h - 1 - r) fill_row(disparity.row(k), disparity_border);
+    for (int k = 0; k < height_; ++k) {
+      if (k < r || k > height_ - 1 - r) fill_row(disparity.row(k), disparity_border);
     }
     fill_cost_borders();
-    int next_check = r;  // the next front row awaiting its reverse check
-    for (int k = r; k <= h - 1 - r; ++k) {
-      // Disparities whose rear window stays inside the image: k + r + d <= h - 1.
-      const int nd = (h - r - k) < n ? (h - r - k) : n;
-      update_column_sums(front, rear, k, nd);
-      std::uint16_t* cost = cost_row(k);
-      aggregate_row(cost, nd);
-      decide_front_row(cost, nd, disparity.row(k));
-      if (params_.lr_check) {
-        if constexpr (cost_ring)
-          rear_minimum_from_ring(k);
-        else
-          fold_into_rear_rows(cost, k, nd);
-        decide_rear_row(k);
-        // Front row kk needs rear rows up to kk + n - 1, all decided by now.
-        for (; next_check <= k - (n - 1); ++next_check) check_row(disparity.row(next_check), next_check);
-      }
-    }
-    if (params_.lr_check) {
-      for (; next_check <= h - 1 - r; ++next_check) check_row(disparity.row(next_check), next_check);
+    if constexpr (sad_detail::dispatches<Backend>::value) {  // the run-time choice, once per call
+      if (Backend::avx2_chosen())
+        match_rows<typename Backend::avx2_backend>(front, rear, disparity);
+      else
+        match_rows<typename Backend::sse2_backend>(front, rear, disparity);
+    } else {
+      match_rows<Backend>(front, rear, disparity);
     }
     return Status::ok;
   }
 
  private:
+  // The rows, each of B's calls made directly (B: Backend, or the backend a
+  // run-time dispatch chose).
+  template <typename B>
+  void match_rows(const ImageView<const std::uint8_t>& front, const ImageView<const std::uint8_t>& rear,
+                  ImageView<disparity_q4>& disparity) noexcept {
+    const int h = height_;
+    const int n = params_.num_disparities;
+    const int r = params_.window / 2;
+    int next_check = r;  // the next front row awaiting its reverse check
+    for (int k = r; k <= h - 1 - r; ++k) {
+      // Disparities whose rear window stays inside the image: k + r + d <= h - 1.
+      const int nd = (h - r - k) < n ? (h - r - k) : n;
+      update_column_sums<B>(front, rear, k, nd);
+      std::uint16_t* cost = cost_row(k);
+      aggregate_row<B>(cost, nd);
+      decide_front_row<B>(cost, nd, disparity.row(k));
+      if (params_.lr_check) {
+        if constexpr (cost_ring)
+          rear_minimum_from_ring<B>(k);
+        else
+          fold_into_rear_rows<B>(cost, k, nd);
+        decide_rear_row<B>(k);
+        // Front row kk needs rear rows up to kk + n - 1, all decided by now.
+        for (; next_check <= k - (n - 1); ++next_check) check_row<B>(disparity.row(next_check), next_check);
+      }
+    }
+    if (params_.lr_check) {
+      for (; next_check <= h - 1 - r; ++next_check) check_row<B>(disparity.row(next_check), next_check);
+    }
+  }
+
   std::size_t w() const noexcept { return static_cast<std::size_t>(width_); }
   template <typename T>  // std::uint16_t, or const
   T* plane(T* base, int d) const noexcept {
@@ -271,6 +299,7 @@ class SadMatcher {
   // computed at the first row and then slid down one row at a time. The valid
   // range nd only shrinks as k grows, so every d < nd was valid at k - 1.
   // 16-bit lanes throughout: a column sum is at most 31 * 255.
+  template <typename B>
   void update_column_sums(const ImageView<const std::uint8_t>& f, const ImageView<const std::uint8_t>& b, int k,
                           int nd) noexcept {
     const int wi = width_;
@@ -280,11 +309,11 @@ class SadMatcher {
       for (int d = 0; d < nd; ++d) {
         std::uint16_t* v = plane(vsum_, d);
         for (int c = 0; c < wi; ++c) v[c] = 0;
-        for (int i = 0; i < 2 * r + 1; ++i) accumulate_absdiff(f.row(i), b.row(i + d), v, wi);
+        for (int i = 0; i < 2 * r + 1; ++i) accumulate_absdiff<B>(f.row(i), b.row(i + d), v, wi);
       }
       if (texture) {
         for (int c = 0; c < wi; ++c) tex_col_[c] = 0;
-        for (int i = 0; i < 2 * r + 1; ++i) accumulate_absdiff(f.row(i), nullptr, tex_col_, wi);
+        for (int i = 0; i < 2 * r + 1; ++i) accumulate_absdiff<B>(f.row(i), nullptr, tex_col_, wi);
       }
       return;
     }
@@ -294,11 +323,11 @@ class SadMatcher {
       std::uint16_t* v = plane(vsum_, d);
       const std::uint8_t* b_in = b.row(k + r + d);
       const std::uint8_t* b_out = b.row(k - r - 1 + d);
-      for (int c = Backend::slide_absdiff(f_in, b_in, f_out, b_out, v, 0, wi); c < wi; ++c)
+      for (int c = B::slide_absdiff(f_in, b_in, f_out, b_out, v, 0, wi); c < wi; ++c)
         v[c] = static_cast<std::uint16_t>(v[c] + absdiff_u8(f_in[c], b_in[c]) - absdiff_u8(f_out[c], b_out[c]));
     }
     if (texture) {
-      for (int c = Backend::slide_absdiff(f_in, nullptr, f_out, nullptr, tex_col_, 0, wi); c < wi; ++c)
+      for (int c = B::slide_absdiff(f_in, nullptr, f_out, nullptr, tex_col_, 0, wi); c < wi; ++c)
         tex_col_[c] = static_cast<std::uint16_t>(tex_col_[c] + absdiff_u8(f_in[c], 128) - absdiff_u8(f_out[c], 128));
     }
   }
@@ -307,25 +336,27 @@ class SadMatcher {
     return static_cast<std::uint8_t>(a > b ? a - b : b - a);
   }
   // v += |a - b| (b == nullptr: |a - 128|, the texture measure).
+  template <typename B>
   static void accumulate_absdiff(const std::uint8_t* a, const std::uint8_t* b, std::uint16_t* v, int wi) noexcept {
-    for (int c = Backend::accumulate_absdiff(a, b, v, 0, wi); c < wi; ++c)
+    for (int c = B::accumulate_absdiff(a, b, v, 0, wi); c < wi; ++c)
       v[c] = static_cast<std::uint16_t>(v[c] + absdiff_u8(a[c], b ? b[c] : static_cast<std::uint8_t>(128)));
   }
 
   // Horizontal window sums of the column sums: the window cost of each
   // column. Border columns and disparities out of range get cost_none.
+  template <typename B>
   void aggregate_row(std::uint16_t* cost, int nd) noexcept {
     const int n = params_.num_disparities;
     const int r = params_.cols() / 2;  // across the columns
     for (int d = 0; d < n; ++d) {
       std::uint16_t* out = plane(cost, d);
       if (d < nd) {
-        box_sum(plane(vsum_, d), out, r);
+        box_sum<B>(plane(vsum_, d), out, r);
       } else {
         for (int c = 0; c < width_; ++c) out[c] = sad_detail::cost_none;
       }
     }
-    if (params_.texture_threshold > 0) box_sum(tex_col_, tex_row_, r);
+    if (params_.texture_threshold > 0) box_sum<B>(tex_col_, tex_row_, r);
   }
 
   // The r border columns at each end of every cost plane (and of the
@@ -347,11 +378,12 @@ class SadMatcher {
   // out[c] = sum of in[c - r .. c + r] for c in [r, w - r), summed directly
   // (not as a running sum) so that columns are independent and the loop
   // vectorises. The border columns are fill_cost_borders()'s.
+  template <typename B>
   void box_sum(const std::uint16_t* in, std::uint16_t* out, int r) const noexcept {
     const int wi = width_;
     const int n = wi - 2 * r;
     std::uint16_t* o = out + r;
-    const int c0 = Backend::box_sum(in, o, 2 * r + 1, 0, n);
+    const int c0 = B::box_sum(in, o, 2 * r + 1, 0, n);
     for (int c = c0; c < n; ++c) o[c] = in[c];
     for (int j = 1; j <= 2 * r; ++j) {
       const std::uint16_t* src = in + j;
@@ -361,9 +393,10 @@ class SadMatcher {
 
   // Running winner-take-all across the planes, columns independent: the
   // lowest cost and its d (the lowest d on ties) for every column.
+  template <typename B>
   void argmin_planes(const std::uint16_t* const* planes, int count) noexcept {
     const int wi = width_;
-    const int c0 = Backend::argmin(planes, count, best_cost_, best_d_, 0, wi);
+    const int c0 = B::argmin(planes, count, best_cost_, best_d_, 0, wi);
     for (int c = c0; c < wi; ++c) best_cost_[c] = planes[0][c], best_d_[c] = 0;
     for (int d = 1; d < count; ++d) {
       const std::uint16_t* p = planes[d];
@@ -377,6 +410,7 @@ class SadMatcher {
 
   // Winner-take-all over d, then the search-range cut, texture, uniqueness
   // and the sub-pixel fit.
+  template <typename B>
   void decide_front_row(std::uint16_t* cost, int nd, disparity_q4* out) noexcept {
     const int wi = width_;
     const int n = params_.num_disparities;
@@ -385,10 +419,10 @@ class SadMatcher {
     const std::uint16_t* planes[64];
     planes[0] = plane(cost, 0);  // nd >= 1; set apart so that the compiler sees it set
     for (int d = 1; d < nd; ++d) planes[d] = plane(cost, d);
-    argmin_planes(planes, nd);
+    argmin_planes<B>(planes, nd);
     // The backend decides without the uniqueness test only.
     const int c_start = uniq > 0 ? 0
-                                 : Backend::decide_front(planes, nd, n, r, wi, best_d_, best_cost_,
+                                 : B::decide_front(planes, nd, n, r, wi, best_d_, best_cost_,
                                                          params_.texture_threshold > 0 ? tex_row_ : nullptr,
                                                          params_.texture_threshold, out, 0);
     for (int c = c_start; c < wi; ++c) {
@@ -432,6 +466,7 @@ class SadMatcher {
   // ties: later contributions have lower d, so <= replaces), the cost at
   // d + 1 seen just before it, and the cost at d - 1 that arrives just after.
   // Rear rows past h - 1 - r (d >= nd) are never decided and get nothing.
+  template <typename B>
   void fold_into_rear_rows(const std::uint16_t* cost, int k, int nd) noexcept {
     const int wi = width_;
     const int n = params_.num_disparities;
@@ -448,13 +483,13 @@ class SadMatcher {
       std::uint8_t* bd = rear_d_ + s0;
       std::uint8_t* need = rear_need_minus_ + s0;
       if (d == dmax) {  // the first contribution to rear row kr
-        for (int c = Backend::fold_first(v, best, plus, minus, prev, bd, need, d, 0, wi); c < wi; ++c) {
+        for (int c = B::fold_first(v, best, plus, minus, prev, bd, need, d, 0, wi); c < wi; ++c) {
           best[c] = v[c], bd[c] = static_cast<std::uint8_t>(d), plus[c] = sad_detail::cost_none;
           minus[c] = sad_detail::cost_none, prev[c] = v[c], need[c] = 1;
         }
         continue;
       }
-      for (int c = Backend::fold(v, best, plus, minus, prev, bd, need, d, 0, wi); c < wi; ++c) {
+      for (int c = B::fold(v, best, plus, minus, prev, bd, need, d, 0, wi); c < wi; ++c) {
         const std::uint16_t x = v[c];
         minus[c] = need[c] ? x : minus[c];
         const bool lower = x <= best[c];
@@ -471,6 +506,7 @@ class SadMatcher {
   // (Backend::rear_cost_ring): rear row k takes d = dmax .. 0 from front
   // rows k - dmax .. k in turn, as the fold receives them, but a column at a
   // time, so that the running state stays in registers.
+  template <typename B>
   void rear_minimum_from_ring(int k) noexcept {
     const int wi = width_;
     const int n = params_.num_disparities;
@@ -482,7 +518,7 @@ class SadMatcher {
     std::uint16_t* plus = rear_plus_;
     std::uint16_t* minus = rear_minus_;
     std::uint8_t* bd = rear_d_;
-    for (int c = Backend::rear_fold(planes, dmax, best, plus, minus, bd, 0, wi); c < wi; ++c) {
+    for (int c = B::rear_fold(planes, dmax, best, plus, minus, bd, 0, wi); c < wi; ++c) {
       std::uint16_t b = planes[dmax][c], p = sad_detail::cost_none, m = sad_detail::cost_none, prev = b;
       std::uint8_t bdc = static_cast<std::uint8_t>(dmax);
       bool need = true;
@@ -501,6 +537,7 @@ class SadMatcher {
   }
 
   // Rear row k is complete once front row k has contributed d = 0.
+  template <typename B>
   void decide_rear_row(int k) noexcept {
     const int wi = width_;
     const int n = params_.num_disparities;
@@ -509,7 +546,7 @@ class SadMatcher {
     const int dmax = (k - r) < (n - 1) ? (k - r) : (n - 1);
     const std::size_t s0 = rear_slot(k);
     std::int16_t* out = rear_row(k);
-    const int c_start = Backend::decide_rear(dmax, n, rc, wi, rear_d_ + s0, rear_minus_ + s0, rear_best_ + s0,
+    const int c_start = B::decide_rear(dmax, n, rc, wi, rear_d_ + s0, rear_minus_ + s0, rear_best_ + s0,
                                              rear_plus_ + s0, out, 0);
     for (int c = c_start; c < wi; ++c) {
       const int best = rear_d_[s0 + static_cast<std::size_t>(c)];
@@ -537,12 +574,13 @@ class SadMatcher {
   // (16 v + (16 - a) rv0 + a rv1 + 16) >> 5, rounded half up (all terms
   // non-negative, at most 2^15 * 32: int). Where rv0 or rv1 is invalid or
   // not within the tolerance of v, v is kept: so |output - v| <= tol / 2.
+  template <typename B>
   void check_row(disparity_q4* out, int k) noexcept {
     const int tol = params_.lr_tolerance_q4;
     const bool average = params_.lr_average;
     // The backend checks without lr_average only.
     const int c_start =
-        average ? 0 : Backend::check(rear_ring_, k % params_.num_disparities, params_.num_disparities, width_, tol, out, 0);
+        average ? 0 : B::check(rear_ring_, k % params_.num_disparities, params_.num_disparities, width_, tol, out, 0);
     for (int c = c_start; c < width_; ++c) {
       const int v = out[c];
       if (v < 0) continue;

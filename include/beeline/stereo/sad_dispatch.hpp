@@ -1,6 +1,6 @@
 // The SAD matcher's run-time dispatch backend (desktop x86, core/dispatch.hpp):
-// every per-row call goes to the AVX2 backend (stereo/sad_avx2.hpp) where the
-// CPU has AVX2, else to SSE2 (stereo/sad_sse2.hpp). Both are bit-exact with
+// the matcher runs on the AVX2 backend (stereo/sad_avx2.hpp) where the CPU
+// has AVX2, else on SSE2 (stereo/sad_sse2.hpp), chosen once per match(). Both are bit-exact with
 // the scalar specification, so the choice changes the speed only. The
 // default backend of a plain x86-64 build (BEELINE_X86_DISPATCH).
 #pragma once
@@ -20,7 +20,13 @@ struct X86DispatchOf {
   static_assert(Avx2Backend::rear_cost_ring == Sse2Backend::rear_cost_ring, "one matcher layout for both");
   static constexpr Target target = Target::x86_dispatch;
   static constexpr bool rear_cost_ring = Sse2Backend::rear_cost_ring;
-  // Each forwards its arguments, as sad.hpp passes them, to the chosen backend.
+  // SadMatcher::match() makes the choice once per call and runs every row on
+  // the chosen backend's calls directly (sad_detail::dispatches).
+  using avx2_backend = Avx2Backend;
+  using sse2_backend = Sse2Backend;
+  static bool avx2_chosen() noexcept { return ::beeline::detail::x86_dispatch_avx2(); }
+  // Each forwards its arguments, as sad.hpp passes them, to the chosen
+  // backend: the per-call form, for a caller of the hooks themselves.
   template <typename... A>
   static int accumulate_absdiff(A... a) noexcept {
     return ::beeline::detail::x86_dispatch_avx2() ? Avx2Backend::accumulate_absdiff(a...)
