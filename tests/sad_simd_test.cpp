@@ -451,6 +451,43 @@ TEST(SadSimd, Sse2SubpixelFitMatchesScalar) {
   }
 }
 
+// avx2_ops::subpixel_q4 on 16 columns (its unpacks and pack work within each
+// 128-bit half), compiled for AVX2 whatever the build's target.
+__attribute__((target("avx2"))) void avx2_subpixel(const std::uint16_t* cm, const std::uint16_t* c0,
+                                                   const std::uint16_t* cp, std::uint16_t* q) {
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(q),
+                      be::avx2_ops::subpixel_q4(be::avx2_ops::load32(cm), be::avx2_ops::load32(c0),
+                                                be::avx2_ops::load32(cp)));
+}
+
+// As Sse2SubpixelFitMatchesScalar, 16 lanes: every lane against the integer fit.
+TEST(SadSimd, Avx2SubpixelFitMatchesScalar) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
+  std::mt19937 rng(98);
+  std::uniform_int_distribution<int> cost(0, 225 * 255), small(0, 64), any(0, 65535);
+  std::vector<int> edge = {0, 1, 2, 3, 255, 32767, 32768, 32769, 57374, 57375, 65534, 65535};
+  for (int i = 0; i < 200000; ++i) {
+    std::uint16_t cm[16], c0[16], cp[16], q[16];
+    for (int l = 0; l < 16; ++l) {
+      int v0, vm, vp;
+      switch ((i + l) % 4) {
+        case 0: v0 = cost(rng), vm = v0 + small(rng), vp = v0 + small(rng); break;  // near a minimum
+        case 1: v0 = cost(rng), vm = cost(rng), vp = cost(rng); break;
+        case 2: v0 = edge[static_cast<std::size_t>(i + l) % edge.size()], vm = any(rng), vp = any(rng); break;
+        default: v0 = any(rng), vm = any(rng), vp = any(rng); break;
+      }
+      v0 = std::min({v0, vm, vp});  // the minimum's cost is never above its neighbours
+      c0[l] = static_cast<std::uint16_t>(std::min(v0, 65535));
+      cm[l] = static_cast<std::uint16_t>(std::min(vm, 65535));
+      cp[l] = static_cast<std::uint16_t>(std::min(vp, 65535));
+    }
+    avx2_subpixel(cm, c0, cp, q);
+    for (int l = 0; l < 16; ++l)
+      ASSERT_EQ(static_cast<std::int16_t>(q[l]), beeline::sad_detail::subpixel_q4(cm[l], c0[l], cp[l]))
+          << "lane " << l << ": " << cm[l] << " " << c0[l] << " " << cp[l];
+  }
+}
+
 TEST(SadSimd, Avx2MatchesScalar) {
   if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
   check_backend<be::Avx2>();

@@ -75,6 +75,47 @@ BEELINE_AVX2_FN int box_sum_taps(const std::uint16_t* in, std::uint16_t* out, in
   return c;
 }
 
+// sse2_ops::subpixel_q4 on 16 columns: the same float quotient (the unpacks
+// and the pack work within each 128-bit half, so the columns stay in order).
+BEELINE_AVX2_FN __m256i subpixel_q4(__m256i cm, __m256i c0, __m256i cp) {
+  const __m256i zero = _mm256_setzero_si256();
+  const __m256i cm_over = _mm256_subs_epu16(cm, cp);  // cm - cp where cm > cp, else 0
+  const __m256i a = _mm256_or_si256(cm_over, _mm256_subs_epu16(cp, cm));
+  const __m256i h = _mm256_subs_epu16(_mm256_add_epi16(cp, cm_over), c0);  // max(cm, cp) - c0, or 0 below c0
+  __m256i q[2];
+  for (int half = 0; half < 2; ++half) {
+    const __m256i a32 = half ? _mm256_unpackhi_epi16(a, zero) : _mm256_unpacklo_epi16(a, zero);
+    const __m256i h32 = half ? _mm256_unpackhi_epi16(h, zero) : _mm256_unpacklo_epi16(h, zero);
+    const __m256i num = _mm256_add_epi32(_mm256_slli_epi32(a32, 5), _mm256_slli_epi32(h32, 1));  // 32 a + den2
+    const __m256 quot = _mm256_div_ps(_mm256_cvtepi32_ps(num), _mm256_cvtepi32_ps(_mm256_slli_epi32(h32, 2)));
+    q[half] = _mm256_andnot_si256(_mm256_cmpeq_epi32(h32, zero), _mm256_cvttps_epi32(quot));
+  }
+  const __m256i q16 = _mm256_packs_epi32(q[0], q[1]);
+  return _mm256_blendv_epi8(q16, _mm256_sub_epi16(zero, q16), _mm256_cmpeq_epi16(cm_over, zero));
+}
+
+// The decision of 16 columns: border, else no texture, else best + the fit where fit is set.
+BEELINE_AVX2_FN __m256i disparity_code(__m256i best, __m256i q, __m256i fit, __m256i border, __m256i no_texture) {
+  const __m256i v = _mm256_add_epi16(_mm256_slli_epi16(best, disparity_frac_bits), _mm256_and_si256(fit, q));
+  return _mm256_blendv_epi8(_mm256_blendv_epi8(v, _mm256_set1_epi16(static_cast<short>(disparity_no_texture)), no_texture),
+                            _mm256_set1_epi16(static_cast<short>(disparity_border)), border);
+}
+
+// Columns c .. c + 15 outside [r, w - 1 - r].
+BEELINE_AVX2_FN __m256i border_columns(int c, int r, int w) {
+  const __m256i idx = _mm256_add_epi16(_mm256_set1_epi16(static_cast<short>(c)),
+                                       _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+  return _mm256_or_si256(_mm256_cmpgt_epi16(_mm256_set1_epi16(static_cast<short>(r)), idx),
+                         _mm256_cmpgt_epi16(idx, _mm256_set1_epi16(static_cast<short>(w - 1 - r))));
+}
+
+// sse2_ops::gather16 on 16 lanes: p[off lane l + l], l = 0..15, as two 8-lane gathers.
+BEELINE_AVX2_FN __m256i gather16(const std::uint16_t* p, __m256i off) {
+  const __m128i lo = sse2_ops::gather16(p, _mm256_castsi256_si128(off));
+  const __m128i hi = sse2_ops::gather16(p + 8, _mm256_extracti128_si256(off, 1));
+  return _mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1);
+}
+
 }  // namespace avx2_ops
 
 struct Avx2 {
@@ -177,17 +218,59 @@ struct Avx2 {
     return Sse2::rear_fold(planes, dmax, best, plus, minus, bd, c, n);
   }
 
-  // The decisions and the check: the SSE2 code (VEX-encoded here).
+  // Sse2::decide_front on 16 columns a step (its neighbours by two 8-lane
+  // gathers), then the SSE2 code for the rest, and for planes that are not
+  // equally spaced.
   BEELINE_AVX2_FN static int decide_front(const std::uint16_t* const* planes, int nd, int n, int r, int w,
                                           const std::uint8_t* best_d, const std::uint16_t* best_cost,
                                           const std::uint16_t* tex, int tex_threshold, disparity_q4* out, int c) {
+    using namespace avx2_ops;
+    const std::ptrdiff_t stride = nd > 1 ? planes[1] - planes[0] : 0;
+    bool strided = w <= 32767 && stride >= 0 && (nd - 1) * stride <= 65535;
+    for (int d = 2; d < nd && strided; ++d) strided = planes[d] == planes[0] + d * stride;
+    if (!strided) return Sse2::decide_front(planes, nd, n, r, w, best_d, best_cost, tex, tex_threshold, out, c);
+    const __m256i zero = _mm256_setzero_si256();
+    const __m256i one = _mm256_set1_epi16(1);
+    const __m256i last = _mm256_set1_epi16(static_cast<short>(nd - 1));
+    const __m256i thr = _mm256_set1_epi16(static_cast<short>(tex_threshold));
+    const __m256i stride16 = _mm256_set1_epi16(static_cast<short>(stride));
+    for (; c + 16 <= w; c += 16) {
+      const __m256i best = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(best_d + c)));
+      // Offsets of planes[best - (best > 0)] and planes[min(best + 1, nd - 1)].
+      const __m256i om = _mm256_mullo_epi16(_mm256_subs_epu16(best, one), stride16);
+      const __m256i op = _mm256_mullo_epi16(_mm256_min_epi16(_mm256_add_epi16(best, one), last), stride16);
+      const __m256i q = subpixel_q4(gather16(planes[0] + c, om), load32(best_cost + c), gather16(planes[0] + c, op));
+      const __m256i fit = _mm256_and_si256(_mm256_cmpgt_epi16(best, zero), _mm256_cmpgt_epi16(last, best));
+      __m256i border = border_columns(c, r, w);
+      if (nd < n) border = _mm256_or_si256(border, _mm256_cmpeq_epi16(best, last));
+      const __m256i no_texture =
+          tex ? _mm256_xor_si256(_mm256_cmpeq_epi16(_mm256_subs_epu16(thr, load32(tex + c)), zero), _mm256_set1_epi16(-1))
+              : zero;  // tex < threshold
+      store32(out + c, disparity_code(best, q, fit, border, no_texture));
+    }
     return Sse2::decide_front(planes, nd, n, r, w, best_d, best_cost, tex, tex_threshold, out, c);
   }
+
+  // Sse2::decide_rear on 16 columns a step, then the SSE2 code.
   BEELINE_AVX2_FN static int decide_rear(int dmax, int n, int r, int w, const std::uint8_t* bd,
                                          const std::uint16_t* minus, const std::uint16_t* best_cost,
                                          const std::uint16_t* plus, std::int16_t* out, int c) {
+    using namespace avx2_ops;
+    if (w > 32767) return c;
+    const __m256i zero = _mm256_setzero_si256();
+    const __m256i top = _mm256_set1_epi16(static_cast<short>(dmax));
+    for (; c + 16 <= w; c += 16) {
+      const __m256i best = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(bd + c)));
+      const __m256i q = subpixel_q4(load32(minus + c), load32(best_cost + c), load32(plus + c));
+      const __m256i fit = _mm256_and_si256(_mm256_cmpgt_epi16(best, zero), _mm256_cmpgt_epi16(top, best));
+      __m256i border = border_columns(c, r, w);
+      if (dmax < n - 1) border = _mm256_or_si256(border, _mm256_cmpeq_epi16(best, top));
+      store32(out + c, disparity_code(best, q, fit, border, zero));
+    }
     return Sse2::decide_rear(dmax, n, r, w, bd, minus, best_cost, plus, out, c);
   }
+
+  // The check: the SSE2 code (VEX-encoded here).
   BEELINE_AVX2_FN static int check(const std::int16_t* ring, int slot0, int n, int w, int tol, disparity_q4* out,
                                    int c) {
     return Sse2::check(ring, slot0, n, w, tol, out, c);
