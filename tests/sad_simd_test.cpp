@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <iterator>
 #include <memory>
 #include <random>
 #include <vector>
@@ -423,26 +424,30 @@ TEST(SadSimd, Sse2MatchesScalar) {
 // The vector fit (float quotient) against sad_detail::subpixel_q4 (integer
 // division) over the whole range of window costs, 0 .. 225 * 255, and the
 // 16-bit extremes, for every input the matcher can make (c0 <= cm, cp).
+// One input of the fit for lane l of case i: near a minimum, any window
+// costs, 16-bit edge values, or anything; never c0 above its neighbours.
+void random_fit_input(std::mt19937& rng, int i, int l, std::uint16_t& cm, std::uint16_t& c0, std::uint16_t& cp) {
+  std::uniform_int_distribution<int> cost(0, 225 * 255), small(0, 64), any(0, 65535);
+  static const int edge[] = {0, 1, 2, 3, 255, 32767, 32768, 32769, 57374, 57375, 65534, 65535};
+  int v0, vm, vp;
+  switch ((i + l) % 4) {
+    case 0: v0 = cost(rng), vm = v0 + small(rng), vp = v0 + small(rng); break;  // near a minimum
+    case 1: v0 = cost(rng), vm = cost(rng), vp = cost(rng); break;
+    case 2: v0 = edge[static_cast<std::size_t>(i + l) % std::size(edge)], vm = any(rng), vp = any(rng); break;
+    default: v0 = any(rng), vm = any(rng), vp = any(rng); break;
+  }
+  v0 = std::min({v0, vm, vp});  // the minimum's cost is never above its neighbours
+  c0 = static_cast<std::uint16_t>(std::min(v0, 65535));
+  cm = static_cast<std::uint16_t>(std::min(vm, 65535));
+  cp = static_cast<std::uint16_t>(std::min(vp, 65535));
+}
+
 TEST(SadSimd, Sse2SubpixelFitMatchesScalar) {
   if (!__builtin_cpu_supports("sse2")) GTEST_SKIP() << "no SSE2 on this CPU";
   std::mt19937 rng(99);
-  std::uniform_int_distribution<int> cost(0, 225 * 255), small(0, 64), any(0, 65535);
-  std::vector<int> edge = {0, 1, 2, 3, 255, 32767, 32768, 32769, 57374, 57375, 65534, 65535};
   for (int i = 0; i < 400000; ++i) {
     alignas(16) std::uint16_t cm[8], c0[8], cp[8], q[8];
-    for (int l = 0; l < 8; ++l) {
-      int v0, vm, vp;
-      switch ((i + l) % 4) {
-        case 0: v0 = cost(rng), vm = v0 + small(rng), vp = v0 + small(rng); break;  // near a minimum
-        case 1: v0 = cost(rng), vm = cost(rng), vp = cost(rng); break;
-        case 2: v0 = edge[static_cast<std::size_t>(i) % edge.size()], vm = any(rng), vp = any(rng); break;
-        default: v0 = any(rng), vm = any(rng), vp = any(rng); break;
-      }
-      v0 = std::min({v0, vm, vp});  // the minimum's cost is never above its neighbours
-      c0[l] = static_cast<std::uint16_t>(std::min(v0, 65535));
-      cm[l] = static_cast<std::uint16_t>(std::min(vm, 65535));
-      cp[l] = static_cast<std::uint16_t>(std::min(vp, 65535));
-    }
+    for (int l = 0; l < 8; ++l) random_fit_input(rng, i, l, cm[l], c0[l], cp[l]);
     const auto ld = [](const std::uint16_t* p) { return _mm_load_si128(reinterpret_cast<const __m128i*>(p)); };
     _mm_store_si128(reinterpret_cast<__m128i*>(q), be::sse2_ops::subpixel_q4(ld(cm), ld(c0), ld(cp)));
     for (int l = 0; l < 8; ++l)
@@ -464,23 +469,9 @@ __attribute__((target("avx2"))) void avx2_subpixel(const std::uint16_t* cm, cons
 TEST(SadSimd, Avx2SubpixelFitMatchesScalar) {
   if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
   std::mt19937 rng(98);
-  std::uniform_int_distribution<int> cost(0, 225 * 255), small(0, 64), any(0, 65535);
-  std::vector<int> edge = {0, 1, 2, 3, 255, 32767, 32768, 32769, 57374, 57375, 65534, 65535};
   for (int i = 0; i < 200000; ++i) {
     std::uint16_t cm[16], c0[16], cp[16], q[16];
-    for (int l = 0; l < 16; ++l) {
-      int v0, vm, vp;
-      switch ((i + l) % 4) {
-        case 0: v0 = cost(rng), vm = v0 + small(rng), vp = v0 + small(rng); break;  // near a minimum
-        case 1: v0 = cost(rng), vm = cost(rng), vp = cost(rng); break;
-        case 2: v0 = edge[static_cast<std::size_t>(i + l) % edge.size()], vm = any(rng), vp = any(rng); break;
-        default: v0 = any(rng), vm = any(rng), vp = any(rng); break;
-      }
-      v0 = std::min({v0, vm, vp});  // the minimum's cost is never above its neighbours
-      c0[l] = static_cast<std::uint16_t>(std::min(v0, 65535));
-      cm[l] = static_cast<std::uint16_t>(std::min(vm, 65535));
-      cp[l] = static_cast<std::uint16_t>(std::min(vp, 65535));
-    }
+    for (int l = 0; l < 16; ++l) random_fit_input(rng, i, l, cm[l], c0[l], cp[l]);
     avx2_subpixel(cm, c0, cp, q);
     for (int l = 0; l < 16; ++l)
       ASSERT_EQ(static_cast<std::int16_t>(q[l]), beeline::sad_detail::subpixel_q4(cm[l], c0[l], cp[l]))
