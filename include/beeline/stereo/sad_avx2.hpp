@@ -97,8 +97,8 @@ BEELINE_AVX2_FN __m256i subpixel_q4(__m256i cm, __m256i c0, __m256i cp) {
 // The decision of 16 columns: border, else no texture, else best + the fit where fit is set.
 BEELINE_AVX2_FN __m256i disparity_code(__m256i best, __m256i q, __m256i fit, __m256i border, __m256i no_texture) {
   const __m256i v = _mm256_add_epi16(_mm256_slli_epi16(best, disparity_frac_bits), _mm256_and_si256(fit, q));
-  return _mm256_blendv_epi8(_mm256_blendv_epi8(v, _mm256_set1_epi16(static_cast<short>(disparity_no_texture)), no_texture),
-                            _mm256_set1_epi16(static_cast<short>(disparity_border)), border);
+  const __m256i textured = _mm256_blendv_epi8(v, _mm256_set1_epi16(static_cast<short>(disparity_no_texture)), no_texture);
+  return _mm256_blendv_epi8(textured, _mm256_set1_epi16(static_cast<short>(disparity_border)), border);
 }
 
 // Columns c .. c + 15 outside [r, w - 1 - r].
@@ -243,9 +243,9 @@ struct Avx2 {
       const __m256i fit = _mm256_and_si256(_mm256_cmpgt_epi16(best, zero), _mm256_cmpgt_epi16(last, best));
       __m256i border = border_columns(c, r, w);
       if (nd < n) border = _mm256_or_si256(border, _mm256_cmpeq_epi16(best, last));
-      const __m256i no_texture =
-          tex ? _mm256_xor_si256(_mm256_cmpeq_epi16(_mm256_subs_epu16(thr, load32(tex + c)), zero), _mm256_set1_epi16(-1))
-              : zero;  // tex < threshold
+      const __m256i no_texture = tex ? _mm256_xor_si256(_mm256_cmpeq_epi16(_mm256_subs_epu16(thr, load32(tex + c)), zero),
+                                                        _mm256_set1_epi16(-1))
+                                     : zero;  // tex < threshold
       store32(out + c, disparity_code(best, q, fit, border, no_texture));
     }
     return Sse2::decide_front(planes, nd, n, r, w, best_d, best_cost, tex, tex_threshold, out, c);
