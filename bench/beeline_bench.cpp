@@ -50,6 +50,7 @@ BackendMatchers<beeline::sad_backend::Scalar> matchers_scalar;
 #if BEELINE_HAVE_X86_BACKENDS
 BackendMatchers<beeline::sad_backend::Sse2> matchers_sse2;
 BackendMatchers<beeline::sad_backend::Avx2> matchers_avx2;
+BackendMatchers<beeline::sad_backend::Avx512> matchers_avx512;
 #endif
 
 void set_bytes_counter(benchmark::State& state, const char* name, double bytes) {
@@ -237,7 +238,7 @@ void BM_ours_match_one_way(benchmark::State& state) {
 }
 BENCHMARK(BM_ours_match_one_way)->Unit(benchmark::kMicrosecond);
 
-// Per backend: BM_ours_match_{bidirectional,one_way}/{scalar,sse2,avx2},
+// Per backend: BM_ours_match_{bidirectional,one_way}/{scalar,sse2,avx2,avx512},
 // registered in main() for the backends this CPU runs.
 template <typename Backend>
 void BM_ours_match_backend(benchmark::State& state, MatcherWith<Backend>* m) {
@@ -332,17 +333,29 @@ void BM_ours_frame_to_attitude_packed(benchmark::State& state) { frame_to_attitu
 BENCHMARK(BM_ours_frame_to_attitude_packed)->Unit(benchmark::kMicrosecond);
 
 #if BEELINE_X86_DISPATCH
-// The default backends' run-time dispatch (core/dispatch.hpp) held on SSE2:
-// what a plain x86-64 build ran before it dispatched, for the ratio in one run.
-void frame_to_attitude_sse2(benchmark::State& state, bool packed) {
-  bench::require(beeline::set_x86_dispatch(beeline::Target::sse2), "set_x86_dispatch");
+// The default backends' run-time dispatch (core/dispatch.hpp) held on SSE2
+// (what a plain x86-64 build ran before it dispatched) or on AVX2 (before
+// the matcher's AVX-512 backend), for the ratios in one run.
+void frame_to_attitude_held(benchmark::State& state, bool packed, beeline::Target t) {
+  if (beeline::set_x86_dispatch(t) != beeline::Status::ok) {
+    state.SkipWithError("this CPU cannot run the backend");
+    return;
+  }
   frame_to_attitude(state, packed);
   bench::require(beeline::set_x86_dispatch(beeline::Target::x86_dispatch), "set_x86_dispatch");
 }
-void BM_ours_frame_to_attitude_dispatch_sse2(benchmark::State& state) { frame_to_attitude_sse2(state, false); }
+void BM_ours_frame_to_attitude_dispatch_sse2(benchmark::State& state) {
+  frame_to_attitude_held(state, false, beeline::Target::sse2);
+}
 BENCHMARK(BM_ours_frame_to_attitude_dispatch_sse2)->Unit(benchmark::kMicrosecond);
-void BM_ours_frame_to_attitude_packed_dispatch_sse2(benchmark::State& state) { frame_to_attitude_sse2(state, true); }
+void BM_ours_frame_to_attitude_packed_dispatch_sse2(benchmark::State& state) {
+  frame_to_attitude_held(state, true, beeline::Target::sse2);
+}
 BENCHMARK(BM_ours_frame_to_attitude_packed_dispatch_sse2)->Unit(benchmark::kMicrosecond);
+void BM_ours_frame_to_attitude_packed_dispatch_avx2(benchmark::State& state) {
+  frame_to_attitude_held(state, true, beeline::Target::avx2);
+}
+BENCHMARK(BM_ours_frame_to_attitude_packed_dispatch_avx2)->Unit(benchmark::kMicrosecond);
 #endif
 
 #if BEELINE_BENCH_HAVE_OPENCV
@@ -738,6 +751,7 @@ int main(int argc, char** argv) {
 #if BEELINE_HAVE_X86_BACKENDS
   if (__builtin_cpu_supports("sse2")) register_backend(matchers_sse2);
   if (__builtin_cpu_supports("avx2")) register_backend(matchers_avx2);
+  if (beeline::cpu_has_avx512()) register_backend(matchers_avx512);
 #endif
   std::fflush(stdout);
   benchmark::Initialize(&argc, argv);

@@ -14,9 +14,11 @@
 // with "packed"), scharr_u8 x2, match (bidirectional,
 // or one-way with "oneway"). Remap, Scharr and match run the build's default
 // backends (a plain x86-64 build's: "x86-dispatch", AVX2 where the CPU has
-// it), or the one named by the argument "scalar", "sse2", "avx2" or
-// "neon" (remap/remap.hpp, filter/scharr.hpp, stereo/sad.hpp; Scharr has no
-// AVX2 backend, "avx2" runs its SSE2 one); "remap=NAME" sets the remap's alone.
+// it), or the one named by the argument "scalar", "sse2", "avx2", "avx512"
+// or "neon" (remap/remap.hpp, filter/scharr.hpp, stereo/sad.hpp; Scharr has
+// no AVX2 backend, "avx2" runs its SSE2 one; only the matcher has an AVX-512
+// one, "avx512" runs the remap's AVX2 and Scharr's SSE2 backends; valgrind
+// cannot run AVX-512); "remap=NAME" sets the remap's alone.
 //
 // ARM (cross builds, no callgrind): with "only=remap", "only=scharr" or
 // "only=match" the loop runs that stage alone, on the reference frame's
@@ -86,7 +88,8 @@ int (*remap_named(const char* name, bool packed))(const beeline::RemapTableView&
   if (std::strcmp(name, "scalar") == 0) return packed ? remap_packed_with<rb::Scalar> : remap_with<rb::Scalar>;
 #if BEELINE_HAVE_X86_BACKENDS
   if (std::strcmp(name, "sse2") == 0) return packed ? remap_packed_with<rb::Sse2> : remap_with<rb::Sse2>;
-  if (std::strcmp(name, "avx2") == 0 && __builtin_cpu_supports("avx2"))
+  if ((std::strcmp(name, "avx2") == 0 && __builtin_cpu_supports("avx2")) ||
+      (std::strcmp(name, "avx512") == 0 && beeline::cpu_has_avx512()))
     return packed ? remap_packed_with<rb::Avx2> : remap_with<rb::Avx2>;
   if (std::strcmp(name, "x86-dispatch") == 0)
     return packed ? remap_packed_with<rb::X86Dispatch> : remap_with<rb::X86Dispatch>;
@@ -114,7 +117,8 @@ int (*scharr_chosen)() = scharr_with<beeline::scharr_backend::Default>;
 int (*scharr_named(const char* name))() {
   if (std::strcmp(name, "scalar") == 0) return scharr_with<beeline::scharr_backend::Scalar>;
 #if BEELINE_HAVE_X86_BACKENDS
-  if (std::strcmp(name, "sse2") == 0 || std::strcmp(name, "avx2") == 0 || std::strcmp(name, "x86-dispatch") == 0)
+  if (std::strcmp(name, "sse2") == 0 || std::strcmp(name, "avx2") == 0 || std::strcmp(name, "avx512") == 0 ||
+      std::strcmp(name, "x86-dispatch") == 0)
     return scharr_with<beeline::scharr_backend::Sse2>;
 #endif
 #if BEELINE_HAVE_NEON_BACKEND
@@ -148,7 +152,8 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "oneway") == 0) oneway = true;
     if (std::strcmp(argv[i], "packed") == 0) packed = true;
     if (std::strcmp(argv[i], "scalar") == 0 || std::strcmp(argv[i], "sse2") == 0 || std::strcmp(argv[i], "avx2") == 0 ||
-        std::strcmp(argv[i], "neon") == 0 || std::strcmp(argv[i], "x86-dispatch") == 0)
+        std::strcmp(argv[i], "avx512") == 0 || std::strcmp(argv[i], "neon") == 0 ||
+        std::strcmp(argv[i], "x86-dispatch") == 0)
       backend = argv[i];
     if (std::strncmp(argv[i], "only=", 5) == 0) only = argv[i] + 5;
     if (std::strncmp(argv[i], "remap=", 6) == 0) remap_name = argv[i] + 6;
@@ -167,7 +172,7 @@ int main(int argc, char** argv) {
   const bool only_ok = only == nullptr || std::strcmp(only, "remap") == 0 || std::strcmp(only, "scharr") == 0 ||
                        std::strcmp(only, "match") == 0;
   if (n < 0 || !only_ok) {
-    std::fprintf(stderr, "usage: %s N [single] [oneway] [packed] [scalar|sse2|avx2|neon|x86-dispatch] [remap=scalar|sse2|avx2|neon|x86-dispatch] [only=remap|scharr|match]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s N [single] [oneway] [packed] [scalar|sse2|avx2|avx512|neon|x86-dispatch] [remap=scalar|sse2|avx2|avx512|neon|x86-dispatch] [only=remap|scharr|match]\n", argv[0]);
     return 1;
   }
   static bench::Reference ref;
@@ -187,6 +192,9 @@ int main(int argc, char** argv) {
   } else if (std::strcmp(backend, "avx2") == 0 && __builtin_cpu_supports("avx2")) {
     match_chosen = match_with<beeline::sad_backend::Avx2>;
     bench::require(configure_with<beeline::sad_backend::Avx2>(!oneway), "configure");
+  } else if (std::strcmp(backend, "avx512") == 0 && beeline::cpu_has_avx512()) {
+    match_chosen = match_with<beeline::sad_backend::Avx512>;
+    bench::require(configure_with<beeline::sad_backend::Avx512>(!oneway), "configure");
   } else if (std::strcmp(backend, "x86-dispatch") == 0) {
     match_chosen = match_with<beeline::sad_backend::X86Dispatch>;
     bench::require(configure_with<beeline::sad_backend::X86Dispatch>(!oneway), "configure");

@@ -484,6 +484,34 @@ TEST(SadSimd, Avx2MatchesScalar) {
   check_backend<be::Avx2>();
 }
 
+// avx512_ops::subpixel_q4 on 32 columns (two halves of 16 in float, a
+// masked division where the denominator is zero), compiled for AVX-512
+// whatever the build's target.
+__attribute__((target("avx512f,avx512bw"))) void avx512_subpixel(const std::uint16_t* cm, const std::uint16_t* c0,
+                                                                 const std::uint16_t* cp, std::uint16_t* q) {
+  be::avx512_ops::store64(q, be::avx512_ops::subpixel_q4(be::avx512_ops::load64(cm), be::avx512_ops::load64(c0),
+                                                         be::avx512_ops::load64(cp)));
+}
+
+// As Sse2SubpixelFitMatchesScalar, 32 lanes: every lane against the integer fit.
+TEST(SadSimd, Avx512SubpixelFitMatchesScalar) {
+  if (!beeline::cpu_has_avx512()) GTEST_SKIP() << "no AVX-512BW on this CPU";
+  std::mt19937 rng(97);
+  for (int i = 0; i < 100000; ++i) {
+    std::uint16_t cm[32], c0[32], cp[32], q[32];
+    for (int l = 0; l < 32; ++l) random_fit_input(rng, i, l, cm[l], c0[l], cp[l]);
+    avx512_subpixel(cm, c0, cp, q);
+    for (int l = 0; l < 32; ++l)
+      ASSERT_EQ(static_cast<std::int16_t>(q[l]), beeline::sad_detail::subpixel_q4(cm[l], c0[l], cp[l]))
+          << "lane " << l << ": " << cm[l] << " " << c0[l] << " " << cp[l];
+  }
+}
+
+TEST(SadSimd, Avx512MatchesScalar) {
+  if (!beeline::cpu_has_avx512()) GTEST_SKIP() << "no AVX-512BW on this CPU";
+  check_backend<be::Avx512>();
+}
+
 TEST(SadSimd, Sse2BoxSumsExact) {
   if (!__builtin_cpu_supports("sse2")) GTEST_SKIP() << "no SSE2 on this CPU";
   expect_box_sums_exact<be::Sse2>();
@@ -494,6 +522,11 @@ TEST(SadSimd, Avx2BoxSumsExact) {
   expect_box_sums_exact<be::Avx2>();
 }
 
+TEST(SadSimd, Avx512BoxSumsExact) {
+  if (!beeline::cpu_has_avx512()) GTEST_SKIP() << "no AVX-512BW on this CPU";
+  expect_box_sums_exact<be::Avx512>();
+}
+
 TEST(SadSimd, Sse2ArgminAndFoldExact) {
   if (!__builtin_cpu_supports("sse2")) GTEST_SKIP() << "no SSE2 on this CPU";
   expect_argmin_and_fold_exact<be::Sse2>();
@@ -502,6 +535,11 @@ TEST(SadSimd, Sse2ArgminAndFoldExact) {
 TEST(SadSimd, Avx2ArgminAndFoldExact) {
   if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
   expect_argmin_and_fold_exact<be::Avx2>();
+}
+
+TEST(SadSimd, Avx512ArgminAndFoldExact) {
+  if (!beeline::cpu_has_avx512()) GTEST_SKIP() << "no AVX-512BW on this CPU";
+  expect_argmin_and_fold_exact<be::Avx512>();
 }
 
 // The run-time dispatch over two backends that count their calls (each
@@ -523,9 +561,10 @@ struct CountingBackend : Base {
 };
 
 TEST(SadSimd, X86DispatchRunsTheChosenBackend) {
-  using Wide = CountingBackend<be::Avx2, 0>;
-  using Narrow = CountingBackend<be::Sse2, 1>;
-  using Dispatch = be::X86DispatchOf<Wide, Narrow>;
+  using Widest = CountingBackend<be::Avx512, 0>;
+  using Wide = CountingBackend<be::Avx2, 1>;
+  using Narrow = CountingBackend<be::Sse2, 2>;
+  using Dispatch = be::X86DispatchOf<Widest, Wide, Narrow>;
   static auto scalar = std::make_unique<beeline::SadMatcher<max_w, max_d, be::Scalar>>();
   static auto dispatch = std::make_unique<beeline::SadMatcher<max_w, max_d, Dispatch>>();
   std::mt19937 rng(31);
@@ -535,24 +574,31 @@ TEST(SadSimd, X86DispatchRunsTheChosenBackend) {
   mp.texture_threshold = 100;
   const Pair pair = make_pair(rng, 70, 60, 12, Kind::noisy_shift);
   const auto want = run(*scalar, pair, mp);
-  const bool avx2 = beeline::cpu_has_avx2();
-  const beeline::Target choices[] = {beeline::Target::sse2, beeline::Target::avx2, beeline::Target::x86_dispatch};
+  const bool avx2 = beeline::cpu_has_avx2(), avx512 = beeline::cpu_has_avx512();
+  const beeline::Target automatic = avx512 ? beeline::Target::avx512
+                                    : avx2 ? beeline::Target::avx2
+                                           : beeline::Target::sse2;
+  const beeline::Target choices[] = {beeline::Target::sse2, beeline::Target::avx2, beeline::Target::avx512,
+                                     beeline::Target::x86_dispatch};
   for (const beeline::Target t : choices) {
     SCOPED_TRACE(beeline::to_string(t));
-    if (t == beeline::Target::avx2 && !avx2) {
+    if ((t == beeline::Target::avx2 && !avx2) || (t == beeline::Target::avx512 && !avx512)) {
+      const beeline::Target before = beeline::x86_dispatch_choice();
       EXPECT_EQ(beeline::set_x86_dispatch(t), Status::bad_parameter);
-      EXPECT_EQ(beeline::x86_dispatch_choice(), beeline::Target::sse2) << "a refused choice must change nothing";
+      EXPECT_EQ(beeline::x86_dispatch_choice(), before) << "a refused choice must change nothing";
       continue;
     }
     ASSERT_EQ(beeline::set_x86_dispatch(t), Status::ok);
-    const beeline::Target automatic = avx2 ? beeline::Target::avx2 : beeline::Target::sse2;
     const beeline::Target ran = t == beeline::Target::x86_dispatch ? automatic : t;
     EXPECT_EQ(beeline::x86_dispatch_choice(), ran);
-    Wide::calls = Narrow::calls = 0;
+    Widest::calls = Wide::calls = Narrow::calls = 0;
     EXPECT_TRUE(run(*dispatch, pair, mp) == want) << "the maps differ";
-    EXPECT_EQ(ran == beeline::Target::avx2 ? Narrow::calls : Wide::calls, 0) << "the other backend ran";
+    const long chosen = ran == beeline::Target::avx512 ? Widest::calls
+                        : ran == beeline::Target::avx2 ? Wide::calls
+                                                       : Narrow::calls;
+    EXPECT_EQ(Widest::calls + Wide::calls + Narrow::calls, chosen) << "another backend ran";
     // At least the column sums, box sums, argmin, decisions and fold of every row.
-    EXPECT_GE(ran == beeline::Target::avx2 ? Wide::calls : Narrow::calls, 60 * 5);
+    EXPECT_GE(chosen, 60 * 5);
   }
   EXPECT_EQ(beeline::set_x86_dispatch(beeline::Target::neon), Status::bad_parameter);
   EXPECT_EQ(beeline::set_x86_dispatch(beeline::Target::scalar), Status::bad_parameter);
@@ -562,8 +608,8 @@ TEST(SadSimd, X86DispatchRunsTheChosenBackend) {
 // The default dispatch over the real backends, each choice, on the whole
 // case list of the SSE2 and AVX2 tests' first part.
 TEST(SadSimd, X86DispatchMatchesScalar) {
-  for (const beeline::Target t : {beeline::Target::sse2, beeline::Target::avx2}) {
-    if (beeline::set_x86_dispatch(t) != Status::ok) continue;  // no AVX2 here
+  for (const beeline::Target t : {beeline::Target::sse2, beeline::Target::avx2, beeline::Target::avx512}) {
+    if (beeline::set_x86_dispatch(t) != Status::ok) continue;  // not on this CPU
     SCOPED_TRACE(beeline::to_string(t));
     std::mt19937 rng(7);
     expect_same_as_scalar<be::X86Dispatch>(windows_by_widths(rng), rng);

@@ -137,6 +137,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     BEELINE_FUZZ_CHECK(run<be::Avx2>(p, w, h, fv, rv, o3, os) == Status::ok);
     BEELINE_FUZZ_CHECK(o3 == out);
   }
+  if (beeline::cpu_has_avx512()) {
+    std::vector<std::int16_t> o4;
+    BEELINE_FUZZ_CHECK(run<be::Avx512>(p, w, h, fv, rv, o4, os) == Status::ok);
+    BEELINE_FUZZ_CHECK(o4 == out);
+  }
 #endif
   return 0;
 }

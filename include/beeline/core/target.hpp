@@ -101,7 +101,9 @@
 namespace beeline {
 
 // x86_dispatch is no build target: it names the run-time dispatch backends.
-enum class Target : unsigned char { scalar, sse2, avx2, neon, dsp, x86_dispatch };
+// Nor is avx512: the SAD matcher's AVX-512 backend runs through the dispatch,
+// or where a program names it (stereo/sad_avx512.hpp).
+enum class Target : unsigned char { scalar, sse2, avx2, neon, dsp, x86_dispatch, avx512 };
 
 // The target this translation unit was built for.
 constexpr Target build_target = static_cast<Target>(BEELINE_TARGET);
@@ -114,6 +116,7 @@ constexpr const char* to_string(Target t) noexcept {
     case Target::neon: return "neon";
     case Target::dsp: return "dsp";
     case Target::x86_dispatch: return "x86-dispatch";
+    case Target::avx512: return "avx512";
   }
   return "?";
 }

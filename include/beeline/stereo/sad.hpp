@@ -17,10 +17,11 @@
 // (core/target.hpp): SSE2
 // (stereo/sad_sse2.hpp), AVX2 (stereo/sad_avx2.hpp), NEON (stereo/sad_neon.hpp),
 // the Cortex-M DSP extension (stereo/sad_dsp.hpp), or Scalar; a plain
-// x86-64 build defaults to X86Dispatch (stereo/sad_dispatch.hpp), AVX2 or
-// SSE2 as the CPU allows. So SadMatcher<W, D, sad_backend::Scalar> and
-// SadMatcher<W, D, sad_backend::Avx2> are distinct types that one program
-// can hold side by side.
+// x86-64 build defaults to X86Dispatch (stereo/sad_dispatch.hpp), AVX-512
+// (stereo/sad_avx512.hpp), AVX2 or SSE2 as the CPU allows. So
+// SadMatcher<W, D, sad_backend::Scalar> and SadMatcher<W, D,
+// sad_backend::Avx2> are distinct types that one program can hold side by
+// side.
 //
 // Convention (geometry.md): the front pixel at (column c, row k) matches the
 // rear pixel at (c, k + d), d >= 0. The cost of disparity d at front row k is
@@ -46,6 +47,7 @@
 #include "beeline/core/status.hpp"
 #include "beeline/core/target.hpp"
 #include "beeline/stereo/sad_avx2.hpp"
+#include "beeline/stereo/sad_avx512.hpp"
 #include "beeline/stereo/sad_dispatch.hpp"
 #include "beeline/stereo/sad_dsp.hpp"
 #include "beeline/stereo/sad_neon.hpp"
@@ -105,7 +107,7 @@ struct dispatches {
   static constexpr bool value = false;
 };
 template <typename B>
-struct dispatches<B, std::void_t<typename B::avx2_backend, typename B::sse2_backend>> {
+struct dispatches<B, std::void_t<typename B::avx512_backend, typename B::avx2_backend, typename B::sse2_backend>> {
   static constexpr bool value = true;
 };
 
@@ -141,7 +143,7 @@ namespace sad_backend {
 #if BEELINE_TARGET_AVX2
 using Default = Avx2;
 #elif BEELINE_X86_DISPATCH
-using Default = X86Dispatch;  // AVX2 or SSE2, chosen at run time
+using Default = X86Dispatch;  // AVX-512, AVX2 or SSE2, chosen at run time
 #elif BEELINE_TARGET_SSE2
 using Default = Sse2;
 #elif BEELINE_TARGET_NEON
@@ -160,7 +162,7 @@ using Default = Scalar;
 // minimum of the D rear rows in flight (10 bytes per column and row), their
 // reverse disparities (D x W, 16-bit), the texture sums (2 W) and the front
 // minimum (3 W): working_bytes = 16 W D + 7 W. Reference configuration
-// (W = 200, D = 16): 52,600 bytes. The SSE2, AVX2 and NEON backends
+// (W = 200, D = 16): 52,600 bytes. The SSE2, AVX2, AVX-512 and NEON backends
 // keep the last D front rows' cost planes instead of the rear rows' running
 // minima, fewer instructions for more memory: 2 W D (D + 2) + 14 W, 118,000
 // bytes at the reference configuration. Place the object in static memory.
@@ -234,7 +236,10 @@ class SadMatcher {
     }
     fill_cost_borders();
     if constexpr (sad_detail::dispatches<Backend>::value) {  // the run-time choice, once per call
-      if (Backend::avx2_chosen())
+      const Target t = Backend::chosen();
+      if (t == Target::avx512)
+        match_rows<typename Backend::avx512_backend>(front, rear, disparity);
+      else if (t == Target::avx2)
         match_rows<typename Backend::avx2_backend>(front, rear, disparity);
       else
         match_rows<typename Backend::sse2_backend>(front, rear, disparity);
