@@ -666,7 +666,9 @@ void report_setup() {
         got_r(want.size());
     std::printf("remap: default backend %s", beeline::to_string(beeline::remap_backend::Default::target));
 #if BEELINE_X86_DISPATCH
-    std::printf(" (running %s)", beeline::to_string(beeline::x86_dispatch_choice()));
+    // The remap has no AVX-512 code: where the dispatch chose avx512, it runs AVX2.
+    std::printf(" (running %s; dispatch choice %s)", beeline::detail::x86_dispatch_avx2() ? "avx2" : "sse2",
+                beeline::to_string(beeline::x86_dispatch_choice()));
 #endif
     for (const beeline::RemapTableView* t : {&ref->table_multi.view, &ref->table_single.view}) {
       remap_pair_with<beeline::remap_backend::Scalar>(*t, want, want_r);

@@ -20,6 +20,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 
 #include "beeline/core/target.hpp"
 #include "beeline/stereo/sad_avx2.hpp"
@@ -84,13 +85,42 @@ BEELINE_AVX512_FN __m512i taps_sum(const std::uint16_t* p) {
   return s;
 }
 
+// The 32 columns of a moved J places along (J <= 15), b the next 32: within
+// each 128-bit lane, from a and the pair a moved 8 places (hi) or hi and a
+// moved 16 (hi2).
+template <int J>
+BEELINE_AVX512_FN __m512i moved(__m512i a, __m512i hi, __m512i hi2) {
+  if constexpr (J < 8)
+    return _mm512_alignr_epi8(hi, a, 2 * J);
+  else if constexpr (J == 8)
+    return hi;
+  else
+    return _mm512_alignr_epi8(hi2, hi, 2 * (J - 8));
+}
+template <int... J>
+BEELINE_AVX512_FN __m512i moved_sum(__m512i a, __m512i b, std::integer_sequence<int, J...>) {
+  const __m512i hi = _mm512_alignr_epi32(b, a, 4);
+  const __m512i hi2 = _mm512_alignr_epi32(b, a, 8);
+  __m512i s = a;
+  ((s = _mm512_add_epi16(s, moved<J + 1>(a, hi, hi2))), ...);
+  return s;
+}
+
+// in[c .. c + n + Taps - 2] summed Taps at a time. A 512-bit load that is
+// not aligned to 64 bytes spans two cache lines, and the direct sum makes
+// Taps of them per block: where the next 32 columns can be read (inside the
+// row), the taps are moved in registers from one load a block instead,
+// half the time; the last blocks are summed directly.
 template <int Taps>
 BEELINE_AVX512_FN int box_sum_taps(const std::uint16_t* in, std::uint16_t* out, int c, int n) {
-  for (; c + 64 <= n; c += 64) {
-    const __m512i s0 = taps_sum<Taps>(in + c);
-    const __m512i s1 = taps_sum<Taps>(in + c + 32);
-    store64(out + c, s0);
-    store64(out + c + 32, s1);
+  static_assert(Taps >= 2 && Taps <= 16, "moved() reaches 15 places");
+  if (c + 64 <= n + Taps - 1 && c + 32 <= n) {
+    __m512i a = load64(in + c);
+    for (; c + 64 <= n + Taps - 1 && c + 32 <= n; c += 32) {
+      const __m512i b = load64(in + c + 32);
+      store64(out + c, moved_sum(a, b, std::make_integer_sequence<int, Taps - 1>{}));
+      a = b;
+    }
   }
   for (; c + 32 <= n; c += 32) store64(out + c, taps_sum<Taps>(in + c));
   return c;
