@@ -15,6 +15,11 @@
 
 #include <benchmark/benchmark.h>
 
+#include "beeline/core/target.hpp"
+#if BEELINE_HAVE_X86_BACKENDS
+#include <emmintrin.h>
+#endif
+
 #include "beeline/geometry/plane_fit.hpp"
 #include "beeline/geometry/ranging.hpp"
 #include "beeline/geometry/rays_generate.hpp"
@@ -168,6 +173,44 @@ BENCHMARK(BM_ours_remap_x2_packed_multitap_scalar)->Unit(benchmark::kMicrosecond
 #if BEELINE_HAVE_X86_BACKENDS
 void BM_ours_remap_x2_packed_multitap_avx2(benchmark::State& s) { BM_ours_remap_x2_packed_backend<beeline::remap_backend::Avx2>(s, true, true); }
 BENCHMARK(BM_ours_remap_x2_packed_multitap_avx2)->Unit(benchmark::kMicrosecond);
+
+#if BEELINE_HAVE_X86_BACKENDS
+// The floor under any remap of the two raw frames: reading them once, 2 x
+// 1280 x 960 bytes, a cache line a step (four 16-byte loads summed in four
+// chains, which the loads bound). BM_read_raw_x2 reads them from where the
+// remap entries do, the caches, as the loop repeats them; _uncached first
+// flushes them (clflush, outside the timing), so that they come from DRAM,
+// as a camera's new frame would.
+__attribute__((target("sse2"))) std::uint64_t read_lines(const std::vector<std::uint8_t>& img) {
+  __m128i s[4] = {_mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128()};
+  const std::size_t lines = img.size() / 64;
+  for (std::size_t i = 0; i < lines; ++i)
+    for (int k = 0; k < 4; ++k)
+      s[k] = _mm_add_epi64(s[k], _mm_loadu_si128(reinterpret_cast<const __m128i*>(img.data() + 64 * i + 16 * k)));
+  alignas(16) std::uint64_t out[2];
+  _mm_store_si128(reinterpret_cast<__m128i*>(out), _mm_add_epi64(_mm_add_epi64(s[0], s[1]), _mm_add_epi64(s[2], s[3])));
+  return out[0] + out[1];
+}
+void read_raw_x2(benchmark::State& state, bool flush) {
+  static_assert(raw_w * raw_h % 64 == 0, "whole cache lines");
+  for (auto _ : state) {
+    if (flush) {
+      state.PauseTiming();
+      for (const auto* img : {&ref->raw_front, &ref->raw_rear})
+        for (std::size_t i = 0; i < img->size(); i += 64) _mm_clflush(img->data() + i);
+      _mm_mfence();
+      state.ResumeTiming();
+    }
+    std::uint64_t sum = read_lines(ref->raw_front) + read_lines(ref->raw_rear);
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * 2 * raw_w * raw_h);
+}
+void BM_read_raw_x2(benchmark::State& state) { read_raw_x2(state, false); }
+void BM_read_raw_x2_uncached(benchmark::State& state) { read_raw_x2(state, true); }
+BENCHMARK(BM_read_raw_x2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_read_raw_x2_uncached)->Unit(benchmark::kMicrosecond);
+#endif
 #endif
 
 template <typename Backend = beeline::scharr_backend::Default>
