@@ -110,7 +110,7 @@ BEELINE_AVX512_FN __m512i moved_sum(__m512i a, __m512i b, std::integer_sequence<
 // not aligned to 64 bytes spans two cache lines, and the direct sum makes
 // Taps of them per block: where the next 32 columns can be read (inside the
 // row), the taps are moved in registers from one load a block instead,
-// half the time; the last blocks are summed directly.
+// which the loads no longer bound; the last blocks are summed directly.
 template <int Taps>
 BEELINE_AVX512_FN int box_sum_taps(const std::uint16_t* in, std::uint16_t* out, int c, int n) {
   static_assert(Taps >= 2 && Taps <= 16, "moved() reaches 15 places");
