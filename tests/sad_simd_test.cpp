@@ -442,18 +442,29 @@ void random_fit_input(std::mt19937& rng, int i, int l, std::uint16_t& cm, std::u
   cp = static_cast<std::uint16_t>(std::min(vp, 65535));
 }
 
+// A vector fit of Lanes columns, fit(cm, c0, cp, q), on `cases` random
+// input sets: every lane against sad_detail::subpixel_q4.
+template <int Lanes, typename Fit>
+void expect_fit_matches_scalar(unsigned seed, int cases, Fit fit) {
+  std::mt19937 rng(seed);
+  for (int i = 0; i < cases; ++i) {
+    std::uint16_t cm[Lanes], c0[Lanes], cp[Lanes], q[Lanes];
+    for (int l = 0; l < Lanes; ++l) random_fit_input(rng, i, l, cm[l], c0[l], cp[l]);
+    fit(cm, c0, cp, q);
+    for (int l = 0; l < Lanes; ++l)
+      ASSERT_EQ(static_cast<std::int16_t>(q[l]), beeline::sad_detail::subpixel_q4(cm[l], c0[l], cp[l]))
+          << "lane " << l << ": " << cm[l] << " " << c0[l] << " " << cp[l];
+  }
+}
+
+void sse2_subpixel(const std::uint16_t* cm, const std::uint16_t* c0, const std::uint16_t* cp, std::uint16_t* q) {
+  const auto ld = [](const std::uint16_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(q), be::sse2_ops::subpixel_q4(ld(cm), ld(c0), ld(cp)));
+}
+
 TEST(SadSimd, Sse2SubpixelFitMatchesScalar) {
   if (!__builtin_cpu_supports("sse2")) GTEST_SKIP() << "no SSE2 on this CPU";
-  std::mt19937 rng(99);
-  for (int i = 0; i < 400000; ++i) {
-    alignas(16) std::uint16_t cm[8], c0[8], cp[8], q[8];
-    for (int l = 0; l < 8; ++l) random_fit_input(rng, i, l, cm[l], c0[l], cp[l]);
-    const auto ld = [](const std::uint16_t* p) { return _mm_load_si128(reinterpret_cast<const __m128i*>(p)); };
-    _mm_store_si128(reinterpret_cast<__m128i*>(q), be::sse2_ops::subpixel_q4(ld(cm), ld(c0), ld(cp)));
-    for (int l = 0; l < 8; ++l)
-      ASSERT_EQ(static_cast<std::int16_t>(q[l]), beeline::sad_detail::subpixel_q4(cm[l], c0[l], cp[l]))
-          << cm[l] << " " << c0[l] << " " << cp[l];
-  }
+  expect_fit_matches_scalar<8>(99, 400000, sse2_subpixel);
 }
 
 // avx2_ops::subpixel_q4 on 16 columns (its unpacks and pack work within each
@@ -465,18 +476,10 @@ __attribute__((target("avx2"))) void avx2_subpixel(const std::uint16_t* cm, cons
                                                 be::avx2_ops::load32(cp)));
 }
 
-// As Sse2SubpixelFitMatchesScalar, 16 lanes: every lane against the integer fit.
+// As Sse2SubpixelFitMatchesScalar, 16 lanes.
 TEST(SadSimd, Avx2SubpixelFitMatchesScalar) {
   if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
-  std::mt19937 rng(98);
-  for (int i = 0; i < 200000; ++i) {
-    std::uint16_t cm[16], c0[16], cp[16], q[16];
-    for (int l = 0; l < 16; ++l) random_fit_input(rng, i, l, cm[l], c0[l], cp[l]);
-    avx2_subpixel(cm, c0, cp, q);
-    for (int l = 0; l < 16; ++l)
-      ASSERT_EQ(static_cast<std::int16_t>(q[l]), beeline::sad_detail::subpixel_q4(cm[l], c0[l], cp[l]))
-          << "lane " << l << ": " << cm[l] << " " << c0[l] << " " << cp[l];
-  }
+  expect_fit_matches_scalar<16>(98, 200000, avx2_subpixel);
 }
 
 TEST(SadSimd, Avx2MatchesScalar) {
@@ -493,18 +496,10 @@ __attribute__((target("avx512f,avx512bw"))) void avx512_subpixel(const std::uint
                                                          be::avx512_ops::load64(cp)));
 }
 
-// As Sse2SubpixelFitMatchesScalar, 32 lanes: every lane against the integer fit.
+// As Sse2SubpixelFitMatchesScalar, 32 lanes.
 TEST(SadSimd, Avx512SubpixelFitMatchesScalar) {
   if (!beeline::cpu_has_avx512()) GTEST_SKIP() << "no AVX-512BW on this CPU";
-  std::mt19937 rng(97);
-  for (int i = 0; i < 100000; ++i) {
-    std::uint16_t cm[32], c0[32], cp[32], q[32];
-    for (int l = 0; l < 32; ++l) random_fit_input(rng, i, l, cm[l], c0[l], cp[l]);
-    avx512_subpixel(cm, c0, cp, q);
-    for (int l = 0; l < 32; ++l)
-      ASSERT_EQ(static_cast<std::int16_t>(q[l]), beeline::sad_detail::subpixel_q4(cm[l], c0[l], cp[l]))
-          << "lane " << l << ": " << cm[l] << " " << c0[l] << " " << cp[l];
-  }
+  expect_fit_matches_scalar<32>(97, 100000, avx512_subpixel);
 }
 
 TEST(SadSimd, Avx512MatchesScalar) {
