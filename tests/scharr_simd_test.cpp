@@ -1,11 +1,12 @@
 // The Scharr kernel's SIMD backends (filter/scharr_sse2.hpp,
-// filter/scharr_neon.hpp) against the scalar specification
+// filter/scharr_neon.hpp, filter/scharr_dsp.hpp) against the scalar specification
 // (filter/scharr.hpp): every width 1 to 70 and 100 to 140 (the vector step
 // and its remainders, and widths below one step), heights 1 to 4, both axes,
 // int16 and every 8-bit shift 0 to 8, on random bytes, on the extremes (0
 // and 255 checkerboards, which give |g| = 4080 and saturate every shift),
 // padded strides, and the row kernel alone at every width with rows that end
-// at the width (no byte past it is read: AddressSanitizer would say).
+// at the width and, on Linux, at a page followed by an inaccessible one (no
+// byte past it is read or written: the test faults, under emulation too).
 // Independently of the backends, the scalar kernel is checked against a
 // direct double-precision convolution with reflect-101 borders.
 #include <gtest/gtest.h>
@@ -17,6 +18,11 @@
 
 #include "beeline/filter/scharr.hpp"
 #include "beeline/sim/texture.hpp"  // SplitMix64
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#include <unistd.h>
+#endif
 
 namespace {
 
@@ -42,6 +48,45 @@ std::vector<std::uint8_t> make(int w, int h, int stride, Content c, std::uint64_
     }
   return v;
 }
+
+// A row of n bytes. On Linux its last byte is the last of a page, and the
+// next page is inaccessible: a kernel that reads or writes past the row
+// faults, on every target, under emulation too (AddressSanitizer, on the
+// host only, sees the same for the heap rows elsewhere).
+class Row {
+ public:
+  explicit Row(int n) : n_(static_cast<std::size_t>(n)) {
+#if defined(__linux__)
+    page_ = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+    void* m = mmap(nullptr, 2 * page_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (m == MAP_FAILED) return;
+    base_ = static_cast<std::uint8_t*>(m);
+    if (mprotect(base_ + page_, page_, PROT_NONE) != 0) return;
+    p_ = base_ + page_ - n_;
+#else
+    heap_.reset(new std::uint8_t[n_]);
+    p_ = heap_.get();
+#endif
+  }
+  ~Row() {
+#if defined(__linux__)
+    if (base_ != nullptr) munmap(base_, 2 * page_);
+#endif
+  }
+  Row(const Row&) = delete;
+  Row& operator=(const Row&) = delete;
+  std::uint8_t* get() const noexcept { return p_; }
+
+ private:
+  std::size_t n_;
+  std::uint8_t* p_ = nullptr;
+#if defined(__linux__)
+  std::size_t page_ = 0;
+  std::uint8_t* base_ = nullptr;
+#else
+  std::unique_ptr<std::uint8_t[]> heap_;
+#endif
+};
 
 template <typename Backend>
 void check_backend() {
@@ -69,21 +114,31 @@ void check_backend() {
           }
         }
       }
-  // The row kernel on rows allocated to exactly the width: the vector loop
-  // must not read past the last byte (AddressSanitizer checks).
+  // The row kernel on rows that end at the width (Row): no byte past the
+  // last is read or written.
   for (int w = 1; w <= 70; ++w) {
-    std::vector<std::unique_ptr<std::uint8_t[]>> rows;
+    std::vector<std::unique_ptr<Row>> rows;
     beeline::sim::SplitMix64 rng(static_cast<std::uint64_t>(w));
     for (int r = 0; r < 3; ++r) {
-      rows.emplace_back(new std::uint8_t[static_cast<std::size_t>(w)]);
-      for (int x = 0; x < w; ++x) rows.back()[x] = static_cast<std::uint8_t>(rng.next() >> 56);
+      rows.emplace_back(new Row(w));
+      ASSERT_NE(rows.back()->get(), nullptr);
+      for (int x = 0; x < w; ++x) rows.back()->get()[x] = static_cast<std::uint8_t>(rng.next() >> 56);
     }
-    std::unique_ptr<std::uint8_t[]> o1(new std::uint8_t[static_cast<std::size_t>(w)]);
-    std::unique_ptr<std::uint8_t[]> o2(new std::uint8_t[static_cast<std::size_t>(w)]);
+    Row o1(w), o2(w), s1(2 * w), s2(2 * w);
+    ASSERT_NE(o1.get(), nullptr);
+    ASSERT_NE(o2.get(), nullptr);
+    ASSERT_NE(s1.get(), nullptr);
+    ASSERT_NE(s2.get(), nullptr);
     for (Axis axis : {Axis::x, Axis::y}) {
-      beeline::scharr_row_u8<sb::Scalar>(rows[0].get(), rows[1].get(), rows[2].get(), w, axis, 4, o1.get());
-      beeline::scharr_row_u8<Backend>(rows[0].get(), rows[1].get(), rows[2].get(), w, axis, 4, o2.get());
-      for (int x = 0; x < w; ++x) ASSERT_EQ(o1[x], o2[x]) << "row kernel, width " << w << ", column " << x;
+      beeline::scharr_row_u8<sb::Scalar>(rows[0]->get(), rows[1]->get(), rows[2]->get(), w, axis, 4, o1.get());
+      beeline::scharr_row_u8<Backend>(rows[0]->get(), rows[1]->get(), rows[2]->get(), w, axis, 4, o2.get());
+      for (int x = 0; x < w; ++x) ASSERT_EQ(o1.get()[x], o2.get()[x]) << "row kernel, width " << w << ", column " << x;
+      // int16 rows: 2 w bytes, their end at the page's.
+      auto* g1 = reinterpret_cast<std::int16_t*>(s1.get());
+      auto* g2 = reinterpret_cast<std::int16_t*>(s2.get());
+      beeline::scharr_row_s16<sb::Scalar>(rows[0]->get(), rows[1]->get(), rows[2]->get(), w, axis, g1);
+      beeline::scharr_row_s16<Backend>(rows[0]->get(), rows[1]->get(), rows[2]->get(), w, axis, g2);
+      for (int x = 0; x < w; ++x) ASSERT_EQ(g1[x], g2[x]) << "int16 row kernel, width " << w << ", column " << x;
     }
   }
   EXPECT_GT(cases, 10000);
@@ -119,6 +174,8 @@ TEST(ScharrSimd, TheDefaultBackendIsTheBuildTarget) {
   EXPECT_EQ(sb::Default::target, beeline::Target::sse2);
 #elif BEELINE_TARGET_NEON
   EXPECT_EQ(sb::Default::target, beeline::Target::neon);
+#elif BEELINE_TARGET_DSP
+  EXPECT_EQ(sb::Default::target, beeline::Target::dsp);
 #else
   EXPECT_EQ(sb::Default::target, beeline::Target::scalar);
 #endif
@@ -133,6 +190,13 @@ TEST(ScharrSimd, Sse2MatchesScalar) {
 
 #if BEELINE_HAVE_NEON_BACKEND
 TEST(ScharrSimd, NeonMatchesScalar) { check_backend<sb::Neon>(); }
+#endif
+
+#if BEELINE_HAVE_DSP_BACKEND
+// The Cortex-M DSP backend (Axis::y; Axis::x is the scalar code's): run on
+// the Cortex-M boards (tests/mcu), and on ARMv7-A, which has the same
+// SIMD32 instructions.
+TEST(ScharrSimd, DspMatchesScalar) { check_backend<sb::Dsp>(); }
 #endif
 
 }  // namespace

@@ -5,7 +5,7 @@
 //   __AVX2__               -> BEELINE_TARGET_AVX2
 //   __SSE2__ (any x86-64)  -> BEELINE_TARGET_SSE2
 //   __ARM_NEON             -> BEELINE_TARGET_NEON  (AArch64, ARMv7-A with -mfpu=neon)
-//   __ARM_FEATURE_DSP      -> BEELINE_TARGET_DSP   (Cortex-M4/M7: the SAD matcher, the plane fit, the remap)
+//   __ARM_FEATURE_DSP      -> BEELINE_TARGET_DSP   (Cortex-M4/M7: the SAD matcher, the plane fit, the remap, Scharr)
 //   otherwise              -> BEELINE_TARGET_SCALAR
 //
 // Exactly one of those five macros is 1, the others 0. To override, define

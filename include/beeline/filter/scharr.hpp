@@ -1,6 +1,6 @@
 // 3x3 Scharr derivative, scalar integer code. This is the specification that
-// the SIMD backends (filter/scharr_sse2.hpp, filter/scharr_neon.hpp) must
-// match bit for bit.
+// the SIMD backends (filter/scharr_sse2.hpp, filter/scharr_neon.hpp,
+// filter/scharr_dsp.hpp) must match bit for bit.
 //
 // Axis::y (the coaxial matching axis) is the derivative along the row index k:
 //     [-3 -10 -3]
@@ -21,8 +21,9 @@
 // border columns. Each kernel takes it as a template parameter,
 // scharr_backend::Default (core/target.hpp's choice) unless named: Sse2 on
 // x86 (AVX2 builds too: at 8 columns a step the kernel already runs at about
-// a byte per cycle), Neon on AArch64 and ARMv7-A with NEON, and Scalar, whose
-// call does nothing, elsewhere (the Cortex-M builds).
+// a byte per cycle), Neon on AArch64 and ARMv7-A with NEON, Dsp on the
+// Cortex-M4/M7 builds (Axis::y only), and Scalar, whose call does nothing,
+// elsewhere.
 #pragma once
 
 #include <cstddef>
@@ -31,6 +32,7 @@
 #include "beeline/core/image.hpp"
 #include "beeline/core/status.hpp"
 #include "beeline/core/target.hpp"
+#include "beeline/filter/scharr_dsp.hpp"
 #include "beeline/filter/scharr_neon.hpp"
 #include "beeline/filter/scharr_sse2.hpp"
 
@@ -54,6 +56,8 @@ struct Scalar {
 using Default = Sse2;
 #elif BEELINE_TARGET_NEON
 using Default = Neon;
+#elif BEELINE_TARGET_DSP && BEELINE_HAVE_DSP_BACKEND
+using Default = Dsp;
 #else
 using Default = Scalar;
 #endif
