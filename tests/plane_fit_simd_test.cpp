@@ -1,5 +1,6 @@
 // The plane fit accumulation pass's SIMD backends (geometry/plane_fit_sse2.hpp,
-// geometry/plane_fit_neon.hpp) against the scalar specification
+// plane_fit_avx2.hpp and its run-time dispatch, plane_fit_neon.hpp,
+// plane_fit_dsp.hpp) against the scalar specification
 // (plane_detail::accumulate in geometry/plane_fit.hpp): all 13 integer sums
 // equal, for every width 1 to 70 and 100 to 140, 200 and a 4096-wide row,
 // heights 1 to 4 and 288, random disparities with random invalid pixels, the
@@ -343,7 +344,11 @@ TEST(PlaneFitSimd, ScalarMatchesADirectReference) {
 }
 
 TEST(PlaneFitSimd, TheDefaultBackendIsTheBuildTarget) {
-#if BEELINE_TARGET_AVX2 || BEELINE_TARGET_SSE2
+#if BEELINE_TARGET_AVX2
+  EXPECT_EQ(pb::Default::target, beeline::Target::avx2);
+#elif BEELINE_X86_DISPATCH
+  EXPECT_EQ(pb::Default::target, beeline::Target::x86_dispatch);
+#elif BEELINE_TARGET_SSE2
   EXPECT_EQ(pb::Default::target, beeline::Target::sse2);
 #elif BEELINE_TARGET_NEON
   EXPECT_EQ(pb::Default::target, beeline::Target::neon);
@@ -358,6 +363,73 @@ TEST(PlaneFitSimd, TheDefaultBackendIsTheBuildTarget) {
 TEST(PlaneFitSimd, Sse2MatchesScalar) {
   if (!__builtin_cpu_supports("sse2")) GTEST_SKIP() << "no SSE2 on this CPU";
   check_backend<pb::Sse2>();
+}
+TEST(PlaneFitSimd, Avx2MatchesScalar) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
+  check_backend<pb::Avx2>();
+}
+
+// The run-time dispatch over two backends that count their rows: with the
+// choice fixed only the chosen one runs, and the sums equal the
+// specification's; the automatic choice follows the CPU.
+template <typename Base>
+struct CountingBackend : Base {
+  static inline long rows = 0;
+  static int row(const std::int16_t* d, const std::int16_t* sn, const std::int16_t* cs, int w,
+                 pb::RowSums& out) noexcept {
+    ++rows;
+    return Base::row(d, sn, cs, w, out);
+  }
+  static int row_predicted(const std::int16_t* d, const std::int16_t* sn, const std::int16_t* cs,
+                           const std::int32_t* col, std::int32_t min_col, int w, pb::RowSums& out) noexcept {
+    ++rows;
+    return Base::row_predicted(d, sn, cs, col, min_col, w, out);
+  }
+};
+
+TEST(PlaneFitSimd, X86DispatchRunsTheChosenBackend) {
+  using Wide = CountingBackend<pb::Avx2>;
+  using Narrow = CountingBackend<pb::Sse2>;
+  using Dispatch = pb::X86DispatchOf<Wide, Narrow>;
+  static Rays rays;
+  const int w = 200, h = 30;
+  fill_table(rays, w, h, Table::random, 5);
+  const auto m = make_map(w, h, w, Content::random, 6);
+  const ImageView<const disparity_q4> v(m.data(), w, h);
+  const float q[3] = {3.0f, -0.5f, 1.25f};
+  PlaneSums want, want_p;
+  ASSERT_EQ(beeline::accumulate_plane_sums<pb::Scalar>(v, rays, want), Status::ok);
+  ASSERT_EQ(beeline::accumulate_plane_sums_predicted<pb::Scalar>(v, rays, q, 0.5f, want_p), Status::ok);
+  const bool avx2 = beeline::cpu_has_avx2();
+  for (const beeline::Target t : {beeline::Target::sse2, beeline::Target::avx2, beeline::Target::x86_dispatch}) {
+    SCOPED_TRACE(beeline::to_string(t));
+    if (t == beeline::Target::avx2 && !avx2) {
+      EXPECT_EQ(beeline::set_x86_dispatch(t), Status::bad_parameter);
+      continue;
+    }
+    ASSERT_EQ(beeline::set_x86_dispatch(t), Status::ok);
+    const bool wide = t == beeline::Target::avx2 || (t == beeline::Target::x86_dispatch && avx2);
+    Wide::rows = Narrow::rows = 0;
+    PlaneSums got, got_p;
+    ASSERT_EQ(beeline::accumulate_plane_sums<Dispatch>(v, rays, got), Status::ok);
+    ASSERT_EQ(beeline::accumulate_plane_sums_predicted<Dispatch>(v, rays, q, 0.5f, got_p), Status::ok);
+    EXPECT_TRUE(same(got, want)) << "all valid pixels: the sums differ";
+    EXPECT_TRUE(same(got_p, want_p)) << "predicted selection: the sums differ";
+    EXPECT_EQ(wide ? Narrow::rows : Wide::rows, 0) << "the other backend ran";
+    EXPECT_EQ(wide ? Wide::rows : Narrow::rows, 2 * h);
+  }
+  EXPECT_EQ(beeline::set_x86_dispatch(beeline::Target::x86_dispatch), Status::ok);
+}
+
+// The default dispatch over the real backends, each choice, on the suite of
+// the SSE2 and AVX2 tests.
+TEST(PlaneFitSimd, X86DispatchMatchesScalar) {
+  for (const beeline::Target t : {beeline::Target::sse2, beeline::Target::avx2}) {
+    if (beeline::set_x86_dispatch(t) != Status::ok) continue;  // no AVX2 here
+    SCOPED_TRACE(beeline::to_string(t));
+    check_backend<pb::X86Dispatch>();
+  }
+  beeline::set_x86_dispatch(beeline::Target::x86_dispatch);
 }
 #endif
 

@@ -45,9 +45,11 @@
 // the x it returns, into the row's sums, and the scalar loop the rest.
 // accumulate_plane_sums and accumulate_plane_sums_predicted take it as a
 // template parameter, plane_fit_backend::Default (core/target.hpp's choice)
-// unless named: Sse2 on x86 (AVX2 builds too), Neon on AArch64 and ARMv7-A
-// with NEON, Dsp on the Cortex-M4/M7 (geometry/plane_fit_dsp.hpp), and
-// Scalar, which does no column, elsewhere.
+// unless named: Avx2 on AVX2 builds (geometry/plane_fit_avx2.hpp), on a
+// plain x86-64 build the run-time dispatch between it and Sse2
+// (geometry/plane_fit_dispatch.hpp; Sse2 with BEELINE_NO_X86_DISPATCH),
+// Neon on AArch64 and ARMv7-A with NEON, Dsp on the Cortex-M4/M7
+// (geometry/plane_fit_dsp.hpp), and Scalar, which does no column, elsewhere.
 // The sums are exact integers, so every backend gives the same bits.
 #pragma once
 
@@ -59,6 +61,8 @@
 #include "beeline/core/status.hpp"
 #include "beeline/core/target.hpp"
 #include "beeline/geometry/mat3.hpp"
+#include "beeline/geometry/plane_fit_avx2.hpp"
+#include "beeline/geometry/plane_fit_dispatch.hpp"
 #include "beeline/geometry/plane_fit_dsp.hpp"
 #include "beeline/geometry/plane_fit_neon.hpp"
 #include "beeline/geometry/plane_fit_row.hpp"
@@ -120,7 +124,11 @@ struct Scalar {
   }
 };
 
-#if BEELINE_TARGET_AVX2 || BEELINE_TARGET_SSE2
+#if BEELINE_TARGET_AVX2
+using Default = Avx2;
+#elif BEELINE_X86_DISPATCH
+using Default = X86Dispatch;  // AVX2 or SSE2, chosen at run time
+#elif BEELINE_TARGET_SSE2
 using Default = Sse2;
 #elif BEELINE_TARGET_NEON
 using Default = Neon;
