@@ -240,6 +240,24 @@ void BM_ours_scharr_u8_x2_scalar(benchmark::State& state) {
 }
 BENCHMARK(BM_ours_scharr_u8_x2_scalar)->Unit(benchmark::kMicrosecond);
 
+#if BEELINE_HAVE_X86_BACKENDS
+// The x86 backends held, for their ratio in one run (the default is the dispatch).
+void BM_ours_scharr_u8_x2_sse2(benchmark::State& state) {
+  std::vector<std::uint8_t> gf(static_cast<std::size_t>(out_w) * out_h), gr(gf.size());
+  for (auto _ : state) scharr_pair<beeline::scharr_backend::Sse2>(ref->rem_front, ref->rem_rear, gf, gr);
+}
+BENCHMARK(BM_ours_scharr_u8_x2_sse2)->Unit(benchmark::kMicrosecond);
+void BM_ours_scharr_u8_x2_avx2(benchmark::State& state) {
+  if (!beeline::cpu_has_avx2()) {
+    state.SkipWithError("this CPU has no AVX2");
+    return;
+  }
+  std::vector<std::uint8_t> gf(static_cast<std::size_t>(out_w) * out_h), gr(gf.size());
+  for (auto _ : state) scharr_pair<beeline::scharr_backend::Avx2>(ref->rem_front, ref->rem_rear, gf, gr);
+}
+BENCHMARK(BM_ours_scharr_u8_x2_avx2)->Unit(benchmark::kMicrosecond);
+#endif
+
 // The int16 output alone (the like-for-like of cv::Scharr CV_16S without conversion).
 void BM_ours_scharr_s16_x2(benchmark::State& state) {
   std::vector<std::int16_t> gf(static_cast<std::size_t>(out_w) * out_h), gr(gf.size());
@@ -314,16 +332,20 @@ void register_backend(BackendMatchers<Backend>& ms) {
 }
 
 // The images between the stages of one frame.
+// Which remap tables a frame uses: the multi-tap default, its packed form,
+// or the single-tap table (like cv::remap's one bilinear sample a pixel).
+enum class Tables { multi, packed, single };
+
 struct FrameImages {
   std::vector<std::uint8_t> f, r, gf, gr;
   std::vector<beeline::disparity_q4> disp;
   FrameImages() : f(static_cast<std::size_t>(out_w) * out_h), r(f.size()), gf(f.size()), gr(f.size()), disp(f.size()) {}
-  // remap x2 (multi-tap default, or its packed table) + scharr_u8 x2 + bidirectional match.
-  void run(bool packed = false) {
-    if (packed)
+  // remap x2 (see Tables) + scharr_u8 x2 + bidirectional match.
+  void run(Tables tables = Tables::multi) {
+    if (tables == Tables::packed)
       remap_pair_packed<beeline::remap_backend::Default>(ref->packed_multi.view, f, r);
     else
-      remap_pair(ref->table_multi.view, f, r);
+      remap_pair(tables == Tables::single ? ref->table_single.view : ref->table_multi.view, f, r);
     scharr_pair(f, r, gf, gr);
     match_once(matcher_lr, gf, gr, disp);
   }
@@ -344,7 +366,7 @@ BENCHMARK(BM_ours_frame)->Unit(benchmark::kMicrosecond);
 // The same with the packed remap tables (the same images).
 void BM_ours_frame_packed(benchmark::State& state) {
   FrameImages im;
-  for (auto _ : state) im.run(true);
+  for (auto _ : state) im.run(Tables::packed);
   const std::size_t px = static_cast<std::size_t>(out_w) * out_h;
   set_bytes_counter(state, "working_bytes",
                     static_cast<double>(2 * ref->packed_multi.view.bytes() + bench::Matcher::working_bytes + 6 * px));
@@ -357,10 +379,10 @@ BENCHMARK(BM_ours_frame_packed)->Unit(benchmark::kMicrosecond);
 beeline::RayTable<out_w, out_h> rays;  // static storage, as on the target
 float k_m_px = 0.0f;
 
-void frame_to_attitude(benchmark::State& state, bool packed) {
+void frame_to_attitude(benchmark::State& state, Tables tables) {
   FrameImages im;
   for (auto _ : state) {
-    im.run(packed);
+    im.run(tables);
     beeline::PlaneEstimate<float> e;
     beeline::Status st = beeline::fit_plane_guarded(
         beeline::ImageView<const beeline::disparity_q4>{im.disp.data(), out_w, out_h}, rays, k_m_px,
@@ -369,34 +391,38 @@ void frame_to_attitude(benchmark::State& state, bool packed) {
     benchmark::DoNotOptimize(e);
   }
 }
-void BM_ours_frame_to_attitude(benchmark::State& state) { frame_to_attitude(state, false); }
+void BM_ours_frame_to_attitude(benchmark::State& state) { frame_to_attitude(state, Tables::multi); }
 BENCHMARK(BM_ours_frame_to_attitude)->Unit(benchmark::kMicrosecond);
 // The same with the packed remap tables.
-void BM_ours_frame_to_attitude_packed(benchmark::State& state) { frame_to_attitude(state, true); }
+void BM_ours_frame_to_attitude_packed(benchmark::State& state) { frame_to_attitude(state, Tables::packed); }
 BENCHMARK(BM_ours_frame_to_attitude_packed)->Unit(benchmark::kMicrosecond);
+// With the single-tap tables: the remap like for like with OpenCV's chain,
+// whose cv::remap takes one bilinear sample a pixel.
+void BM_ours_frame_to_attitude_singletap(benchmark::State& state) { frame_to_attitude(state, Tables::single); }
+BENCHMARK(BM_ours_frame_to_attitude_singletap)->Unit(benchmark::kMicrosecond);
 
 #if BEELINE_X86_DISPATCH
 // The default backends' run-time dispatch (core/dispatch.hpp) held on SSE2
 // (what a plain x86-64 build ran before it dispatched) or on AVX2 (before
 // the matcher's AVX-512 backend), for the ratios in one run.
-void frame_to_attitude_held(benchmark::State& state, bool packed, beeline::Target t) {
+void frame_to_attitude_held(benchmark::State& state, Tables tables, beeline::Target t) {
   if (beeline::set_x86_dispatch(t) != beeline::Status::ok) {
     state.SkipWithError("this CPU cannot run the backend");
     return;
   }
-  frame_to_attitude(state, packed);
+  frame_to_attitude(state, tables);
   bench::require(beeline::set_x86_dispatch(beeline::Target::x86_dispatch), "set_x86_dispatch");
 }
 void BM_ours_frame_to_attitude_dispatch_sse2(benchmark::State& state) {
-  frame_to_attitude_held(state, false, beeline::Target::sse2);
+  frame_to_attitude_held(state, Tables::multi, beeline::Target::sse2);
 }
 BENCHMARK(BM_ours_frame_to_attitude_dispatch_sse2)->Unit(benchmark::kMicrosecond);
 void BM_ours_frame_to_attitude_packed_dispatch_sse2(benchmark::State& state) {
-  frame_to_attitude_held(state, true, beeline::Target::sse2);
+  frame_to_attitude_held(state, Tables::packed, beeline::Target::sse2);
 }
 BENCHMARK(BM_ours_frame_to_attitude_packed_dispatch_sse2)->Unit(benchmark::kMicrosecond);
 void BM_ours_frame_to_attitude_packed_dispatch_avx2(benchmark::State& state) {
-  frame_to_attitude_held(state, true, beeline::Target::avx2);
+  frame_to_attitude_held(state, Tables::packed, beeline::Target::avx2);
 }
 BENCHMARK(BM_ours_frame_to_attitude_packed_dispatch_avx2)->Unit(benchmark::kMicrosecond);
 #endif

@@ -15,10 +15,9 @@
 // or one-way with "oneway"). Remap, Scharr and match run the build's default
 // backends (a plain x86-64 build's: "x86-dispatch", AVX2 where the CPU has
 // it), or the one named by the argument "scalar", "sse2", "avx2", "avx512"
-// or "neon" (remap/remap.hpp, filter/scharr.hpp, stereo/sad.hpp; Scharr has
-// no AVX2 backend, "avx2" runs its SSE2 one; only the matcher has an AVX-512
-// one, "avx512" runs the remap's AVX2 and Scharr's SSE2 backends; valgrind
-// cannot run AVX-512); "remap=NAME" sets the remap's alone.
+// or "neon" (remap/remap.hpp, filter/scharr.hpp, stereo/sad.hpp; only the
+// matcher has an AVX-512 backend, "avx512" runs the remap's and Scharr's
+// AVX2 ones; valgrind cannot run AVX-512); "remap=NAME" sets the remap's alone.
 //
 // ARM (cross builds, no callgrind): with "only=remap", "only=scharr" or
 // "only=match" the loop runs that stage alone, on the reference frame's
@@ -117,9 +116,10 @@ int (*scharr_chosen)() = scharr_with<beeline::scharr_backend::Default>;
 int (*scharr_named(const char* name))() {
   if (std::strcmp(name, "scalar") == 0) return scharr_with<beeline::scharr_backend::Scalar>;
 #if BEELINE_HAVE_X86_BACKENDS
-  if (std::strcmp(name, "sse2") == 0 || std::strcmp(name, "avx2") == 0 || std::strcmp(name, "avx512") == 0 ||
-      std::strcmp(name, "x86-dispatch") == 0)
-    return scharr_with<beeline::scharr_backend::Sse2>;
+  if (std::strcmp(name, "sse2") == 0) return scharr_with<beeline::scharr_backend::Sse2>;
+  if (std::strcmp(name, "avx2") == 0 || std::strcmp(name, "avx512") == 0)
+    return beeline::cpu_has_avx2() ? scharr_with<beeline::scharr_backend::Avx2> : nullptr;
+  if (std::strcmp(name, "x86-dispatch") == 0) return scharr_with<beeline::scharr_backend::X86Dispatch>;
 #endif
 #if BEELINE_HAVE_NEON_BACKEND
   if (std::strcmp(name, "neon") == 0) return scharr_with<beeline::scharr_backend::Neon>;

@@ -1,6 +1,6 @@
 // 3x3 Scharr derivative, scalar integer code. This is the specification that
-// the SIMD backends (filter/scharr_sse2.hpp, filter/scharr_neon.hpp,
-// filter/scharr_dsp.hpp) must match bit for bit.
+// the SIMD backends (filter/scharr_sse2.hpp, filter/scharr_avx2.hpp,
+// filter/scharr_neon.hpp, filter/scharr_dsp.hpp) must match bit for bit.
 //
 // Axis::y (the coaxial matching axis) is the derivative along the row index k:
 //     [-3 -10 -3]
@@ -19,11 +19,11 @@
 // Backends. A backend computes the first interior columns of a row,
 // [1, x) for the x it returns, and the scalar code here the rest and the two
 // border columns. Each kernel takes it as a template parameter,
-// scharr_backend::Default (core/target.hpp's choice) unless named: Sse2 on
-// x86 (AVX2 builds too: at 8 columns a step the kernel already runs at about
-// a byte per cycle), Neon on AArch64 and ARMv7-A with NEON, Dsp on the
-// Cortex-M4/M7 builds (Axis::y only), and Scalar, whose call does nothing,
-// elsewhere.
+// scharr_backend::Default (core/target.hpp's choice) unless named: Avx2 on
+// AVX2 builds, on a plain x86-64 build the run-time dispatch between it and
+// Sse2 (X86Dispatch; Sse2 with BEELINE_NO_X86_DISPATCH), Neon on AArch64 and
+// ARMv7-A with NEON, Dsp on the Cortex-M4/M7 builds (Axis::y only), and
+// Scalar, whose call does nothing, elsewhere.
 #pragma once
 
 #include <cstddef>
@@ -32,6 +32,7 @@
 #include "beeline/core/image.hpp"
 #include "beeline/core/status.hpp"
 #include "beeline/core/target.hpp"
+#include "beeline/filter/scharr_avx2.hpp"
 #include "beeline/filter/scharr_dsp.hpp"
 #include "beeline/filter/scharr_neon.hpp"
 #include "beeline/filter/scharr_sse2.hpp"
@@ -52,7 +53,11 @@ struct Scalar {
   }
 };
 
-#if BEELINE_TARGET_AVX2 || BEELINE_TARGET_SSE2
+#if BEELINE_TARGET_AVX2
+using Default = Avx2;
+#elif BEELINE_X86_DISPATCH
+using Default = X86Dispatch;  // AVX2 or SSE2, chosen at run time
+#elif BEELINE_TARGET_SSE2
 using Default = Sse2;
 #elif BEELINE_TARGET_NEON
 using Default = Neon;
