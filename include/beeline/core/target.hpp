@@ -15,9 +15,10 @@
 //
 // One run-time choice, on desktop x86 only: when the compiler's target is
 // plain SSE2 (no -mavx2) and BEELINE_TARGET was not set by hand, the default
-// backends of the remap and the SAD matcher, the two kernels with an AVX2
-// backend, are the run-time dispatch (core/dispatch.hpp), which runs AVX2 on a
-// CPU that has it and SSE2 otherwise, bit for bit the same results:
+// backends of the kernels with an AVX2 backend (the remap, Scharr, the SAD
+// matcher and the plane fit's accumulation) are the run-time dispatch
+// (core/dispatch.hpp), which runs AVX2 on a CPU that has it (the matcher
+// AVX-512 where it has AVX-512BW) and SSE2 otherwise, bit for bit the same results:
 // BEELINE_X86_DISPATCH is 1 there. Define BEELINE_NO_X86_DISPATCH for plain SSE2.
 //
 // Independent of the switch, on x86 with g++ or clang every x86 backend is

@@ -7,7 +7,9 @@
 // specification (tests/remap_simd_test.cpp); every case the vector code does
 // not take is handed back to it (remap_runs.hpp). (The hardware gathers,
 // four vpgatherdd per 8 taps, were measured 1.9 times slower than this on
-// the build machine, a Zen 5.)
+// the build machine, a Zen 5; so were, for the packed tables, a tap's four
+// bytes gathered by scalar loads into one dword lane with vpmaddubsw and
+// vpmaddwd for its arithmetic, and AVX-512 gathers of 16 such lanes.)
 //
 // Compiled on x86 with g++ or clang without -mavx2 (function target
 // attributes): a build for another x86 target keeps it for the tests, which
