@@ -20,6 +20,7 @@
 
 #include "beeline/geometry/plane_fit.hpp"
 #include "beeline/sim/texture.hpp"  // SplitMix64
+#include "support/x86_dispatch.hpp"
 
 namespace {
 
@@ -400,15 +401,7 @@ TEST(PlaneFitSimd, X86DispatchRunsTheChosenBackend) {
   PlaneSums want, want_p;
   ASSERT_EQ(beeline::accumulate_plane_sums<pb::Scalar>(v, rays, want), Status::ok);
   ASSERT_EQ(beeline::accumulate_plane_sums_predicted<pb::Scalar>(v, rays, q, 0.5f, want_p), Status::ok);
-  const bool avx2 = beeline::cpu_has_avx2();
-  for (const beeline::Target t : {beeline::Target::sse2, beeline::Target::avx2, beeline::Target::x86_dispatch}) {
-    SCOPED_TRACE(beeline::to_string(t));
-    if (t == beeline::Target::avx2 && !avx2) {
-      EXPECT_EQ(beeline::set_x86_dispatch(t), Status::bad_parameter);
-      continue;
-    }
-    ASSERT_EQ(beeline::set_x86_dispatch(t), Status::ok);
-    const bool wide = t == beeline::Target::avx2 || (t == beeline::Target::x86_dispatch && avx2);
+  beeline_test::for_each_dispatch_choice([&](bool wide) {
     Wide::rows = Narrow::rows = 0;
     PlaneSums got, got_p;
     ASSERT_EQ(beeline::accumulate_plane_sums<Dispatch>(v, rays, got), Status::ok);
@@ -417,19 +410,13 @@ TEST(PlaneFitSimd, X86DispatchRunsTheChosenBackend) {
     EXPECT_TRUE(same(got_p, want_p)) << "predicted selection: the sums differ";
     EXPECT_EQ(wide ? Narrow::rows : Wide::rows, 0) << "the other backend ran";
     EXPECT_EQ(wide ? Wide::rows : Narrow::rows, 2 * h);
-  }
-  EXPECT_EQ(beeline::set_x86_dispatch(beeline::Target::x86_dispatch), Status::ok);
+  });
 }
 
 // The default dispatch over the real backends, each choice, on the suite of
 // the SSE2 and AVX2 tests.
 TEST(PlaneFitSimd, X86DispatchMatchesScalar) {
-  for (const beeline::Target t : {beeline::Target::sse2, beeline::Target::avx2}) {
-    if (beeline::set_x86_dispatch(t) != Status::ok) continue;  // no AVX2 here
-    SCOPED_TRACE(beeline::to_string(t));
-    check_backend<pb::X86Dispatch>();
-  }
-  beeline::set_x86_dispatch(beeline::Target::x86_dispatch);
+  beeline_test::for_each_fixed_choice([] { check_backend<pb::X86Dispatch>(); });
 }
 #endif
 

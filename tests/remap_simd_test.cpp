@@ -35,6 +35,7 @@
 #include "beeline/remap/packed_table.hpp"
 #include "beeline/remap/remap.hpp"
 #include "beeline/remap/table.hpp"
+#include "support/x86_dispatch.hpp"
 
 namespace {
 
@@ -843,15 +844,7 @@ TEST(RemapSimd, X86DispatchRunsTheChosenBackend) {
   ASSERT_EQ(pack(c, p), Status::ok);
   std::vector<std::uint8_t> want, got;
   ASSERT_EQ(run<rb::Scalar>(c, want), Status::ok);
-  const bool avx2 = beeline::cpu_has_avx2();
-  for (const beeline::Target t : {beeline::Target::sse2, beeline::Target::avx2, beeline::Target::x86_dispatch}) {
-    SCOPED_TRACE(beeline::to_string(t));
-    if (t == beeline::Target::avx2 && !avx2) {
-      EXPECT_EQ(beeline::set_x86_dispatch(t), Status::bad_parameter);
-      continue;
-    }
-    ASSERT_EQ(beeline::set_x86_dispatch(t), Status::ok);
-    const bool wide = t == beeline::Target::avx2 || (t == beeline::Target::x86_dispatch && avx2);
+  beeline_test::for_each_dispatch_choice([&](bool wide) {
     Wide::rows = Narrow::rows = 0;
     ASSERT_EQ(run<Dispatch>(c, got), Status::ok);
     EXPECT_TRUE(got == want) << "table: the images differ";
@@ -859,20 +852,16 @@ TEST(RemapSimd, X86DispatchRunsTheChosenBackend) {
     EXPECT_TRUE(got == want) << "packed: the images differ";
     EXPECT_EQ(wide ? Narrow::rows : Wide::rows, 0) << "the other backend ran";
     EXPECT_EQ(wide ? Wide::rows : Narrow::rows, 2 * c.h);
-  }
-  EXPECT_EQ(beeline::set_x86_dispatch(beeline::Target::x86_dispatch), Status::ok);
+  });
 }
 
 // The default dispatch over the real backends, each choice, on the table
 // and packed suites of the SSE2 and AVX2 tests.
 TEST(RemapSimd, X86DispatchMatchesScalar) {
-  for (const beeline::Target t : {beeline::Target::sse2, beeline::Target::avx2}) {
-    if (beeline::set_x86_dispatch(t) != Status::ok) continue;  // no AVX2 here
-    SCOPED_TRACE(beeline::to_string(t));
+  beeline_test::for_each_fixed_choice([] {
     check_backend<rb::X86Dispatch>();
     check_packed<rb::X86Dispatch>();
-  }
-  beeline::set_x86_dispatch(beeline::Target::x86_dispatch);
+  });
 }
 #endif
 

@@ -20,6 +20,7 @@
 
 #include "beeline/filter/scharr.hpp"
 #include "beeline/sim/texture.hpp"  // SplitMix64
+#include "support/x86_dispatch.hpp"
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -231,15 +232,7 @@ TEST(ScharrSimd, X86DispatchRunsTheChosenBackend) {
   std::vector<std::uint8_t> want8(want.size()), got8(want.size());
   ASSERT_EQ(beeline::scharr<sb::Scalar>(sv, {want.data(), w, h}), Status::ok);
   ASSERT_EQ(beeline::scharr_u8<sb::Scalar>(sv, {want8.data(), w, h}), Status::ok);
-  const bool avx2 = beeline::cpu_has_avx2();
-  for (const beeline::Target t : {beeline::Target::sse2, beeline::Target::avx2, beeline::Target::x86_dispatch}) {
-    SCOPED_TRACE(beeline::to_string(t));
-    if (t == beeline::Target::avx2 && !avx2) {
-      EXPECT_EQ(beeline::set_x86_dispatch(t), Status::bad_parameter);
-      continue;
-    }
-    ASSERT_EQ(beeline::set_x86_dispatch(t), Status::ok);
-    const bool wide = t == beeline::Target::avx2 || (t == beeline::Target::x86_dispatch && avx2);
+  beeline_test::for_each_dispatch_choice([&](bool wide) {
     Wide::rows = Narrow::rows = 0;
     ASSERT_EQ(beeline::scharr<Dispatch>(sv, {got.data(), w, h}), Status::ok);
     ASSERT_EQ(beeline::scharr_u8<Dispatch>(sv, {got8.data(), w, h}), Status::ok);
@@ -247,19 +240,13 @@ TEST(ScharrSimd, X86DispatchRunsTheChosenBackend) {
     EXPECT_TRUE(got8 == want8) << "8-bit: the images differ";
     EXPECT_EQ(wide ? Narrow::rows : Wide::rows, 0) << "the other backend ran";
     EXPECT_EQ(wide ? Wide::rows : Narrow::rows, 2 * h);
-  }
-  EXPECT_EQ(beeline::set_x86_dispatch(beeline::Target::x86_dispatch), Status::ok);
+  });
 }
 
 // The default dispatch over the real backends, each choice, on the suite of
 // the SSE2 and AVX2 tests.
 TEST(ScharrSimd, X86DispatchMatchesScalar) {
-  for (const beeline::Target t : {beeline::Target::sse2, beeline::Target::avx2}) {
-    if (beeline::set_x86_dispatch(t) != Status::ok) continue;  // no AVX2 here
-    SCOPED_TRACE(beeline::to_string(t));
-    check_backend<sb::X86Dispatch>();
-  }
-  beeline::set_x86_dispatch(beeline::Target::x86_dispatch);
+  beeline_test::for_each_fixed_choice([] { check_backend<sb::X86Dispatch>(); });
 }
 #endif
 
