@@ -96,7 +96,7 @@ BEELINE_PLANE_FIT_AVX2_FN int row(const std::int16_t* d, const std::int16_t* sn,
                                   const std::int32_t* col_q4, std::int32_t min_col, int width, RowSums& out) {
   if (width < 32) return sse2_ops::row<Predicted>(d, sn, cs, col_q4, min_col, width, out);
   const __m256i z = _mm256_setzero_si256();
-  // col >= min_col as col > min_col - 1 (min_col > INT32_MIN: see Avx2::row_predicted).
+  // col >= min_col as col > min_col - 1 (min_col > INT32_MIN: see Sse2::row_predicted).
   const __m256i min_col_m1 = _mm256_set1_epi32(min_col - 1);
   const __m256i all = _mm256_set1_epi16(-1);
   Acc a{z, z, z, z, z, z, z, z, z, z};
