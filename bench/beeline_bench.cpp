@@ -331,11 +331,11 @@ void register_backend(BackendMatchers<Backend>& ms) {
               beeline::to_string(bench::Matcher::backend::target));
 }
 
-// The images between the stages of one frame.
 // Which remap tables a frame uses: the multi-tap default, its packed form,
 // or the single-tap table (like cv::remap's one bilinear sample a pixel).
 enum class Tables { multi, packed, single };
 
+// The images between the stages of one frame.
 struct FrameImages {
   std::vector<std::uint8_t> f, r, gf, gr;
   std::vector<beeline::disparity_q4> disp;
